@@ -1,0 +1,59 @@
+"""Pixel grid of the paper: "the environment is divided into square elements or pixels of
+size 1 cm" (Section 4). Errors in the paper's tables are in pixels.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .validation import as_points, positive
+
+
+def pixelize(points, pixel_size: float = 0.01) -> np.ndarray:
+    """The distinct square pixels that `points` fall in, as integer pixel indices.
+
+    Pixel k along an axis covers [k s, (k + 1) s) for pixel size s. Criteria computed on the
+    indices are in pixels, as in the paper's tables; index differences equal differences
+    between the pixels' centres, so each pixel stands for its centre.
+
+    Parameters
+    ----------
+    points : array_like, shape (N, 2) or (N, 3)
+        Map points in metres.
+    pixel_size : float
+        Side of a pixel in metres (the paper: 0.01).
+
+    Returns
+    -------
+    ndarray of int64, shape (M, d), M <= N
+        Distinct pixel indices, sorted lexicographically (a deterministic order).
+    """
+    pts = as_points(points, "points")
+    s = positive(pixel_size, "pixel_size")
+    # Round before flooring so that a point on a pixel edge (0.29 m / 0.01 m evaluates to
+    # 28.999999999999996) lands in the pixel the decimal value names.
+    idx = np.floor(np.round(pts / s, 9)).astype(np.int64)
+    return _unique_rows(idx)
+
+
+def pixel_centres(pixels, pixel_size: float = 0.01) -> np.ndarray:
+    """Centres of pixels, in metres: (index + 1/2) * pixel_size."""
+    s = positive(pixel_size, "pixel_size")
+    return (np.asarray(pixels, dtype=np.float64) + 0.5) * s
+
+
+def _unique_rows(idx: np.ndarray) -> np.ndarray:
+    """Distinct rows of an integer array, sorted; one 1-D unique on a packed key when the
+    index ranges fit in 63 bits (fast on millions of points), else numpy's row unique."""
+    lo = idx.min(axis=0)
+    span = idx.max(axis=0) - lo + 1
+    if np.prod(span.astype(float)) < 2.0**62:
+        shifted = idx - lo
+        key = np.zeros(len(idx), dtype=np.int64)
+        for k in range(idx.shape[1]):  # row-major packing keeps lexicographic order
+            key = key * span[k] + shifted[:, k]
+        key = np.unique(key)
+        out = np.empty((key.size, idx.shape[1]), dtype=np.int64)
+        for k in range(idx.shape[1] - 1, -1, -1):
+            key, out[:, k] = np.divmod(key, span[k])
+        return out + lo
+    return np.unique(idx, axis=0)

@@ -1,0 +1,254 @@
+"""Error criteria between two point maps, Section 2 of Barshan (2008), eqs. (2)-(6).
+
+P (N1 points) and Q (N2 points) are finite sets in R^2 or R^3 with no known correspondence.
+Every criterion follows from the two nearest-neighbour distance arrays
+
+    d_p[i] = min_j d(p_i, q_j)      (each point of P to Q)
+    d_q[j] = min_i d(p_i, q_j)      (each point of Q to P)
+
+so `compare` computes those once, with one KD-tree query in each direction, and derives
+every criterion from them; no all-pairs distance matrix is ever formed.
+
+==================  =====================================  =========
+criterion           definition                             paper
+==================  =====================================  =========
+minimin D           min(d_p)  (= min(d_q))                 eq. (2)
+E_mean              (mean(d_p) + mean(d_q)) / 2            eq. (3)
+h(P, Q), h(Q, P)    max(d_p), max(d_q)                     eq. (4)
+H                   max(h(P, Q), h(Q, P))                  eq. (5)
+E_median            (median(d_p) + median(d_q)) / 2        eq. (6)
+==================  =====================================  =========
+
+Related criteria from other fields are offered with their relation to E_mean: `chamfer`,
+`modified_hausdorff`, `partial_hausdorff`, `f_score`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .validation import as_point_pair, positive
+
+#: Scalar fields of `MapErrors`, in table order.
+CRITERIA = ("minimin", "e_mean", "e_median", "h_pq", "h_qp", "hausdorff")
+
+
+def nearest_distances(P, Q, workers: int = -1) -> tuple[np.ndarray, np.ndarray]:
+    """Distance and index of each point of P's nearest neighbour in Q.
+
+    One KD-tree build on Q and one query of P; `workers=-1` queries on every core.
+    P and Q must already be validated float arrays of the same dimension.
+    """
+    d, idx = cKDTree(Q).query(P, k=1, workers=workers)
+    return np.asarray(d, dtype=np.float64), np.asarray(idx, dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class MapErrors:
+    """Every criterion of Section 2 for one pair of maps (P, Q), from one `compare`.
+
+    Attributes
+    ----------
+    minimin, e_mean, e_median, h_pq, h_qp, hausdorff : float
+        Eqs. (2), (3), (6), (4) both ways, and (5), in the units of P and Q.
+    n_p, n_q : int
+        Number of points in P and Q.
+    d_p, d_q : ndarray, shapes (n_p,), (n_q,)
+        Nearest-neighbour distance of each point of P to Q, and of Q to P.
+    nn_p, nn_q : ndarray of int
+        Index (into Q, resp. P) of that nearest neighbour.
+    """
+
+    minimin: float
+    e_mean: float
+    e_median: float
+    h_pq: float
+    h_qp: float
+    hausdorff: float
+    n_p: int
+    n_q: int
+    d_p: np.ndarray = field(repr=False)
+    d_q: np.ndarray = field(repr=False)
+    nn_p: np.ndarray = field(repr=False)
+    nn_q: np.ndarray = field(repr=False)
+
+    @classmethod
+    def from_distances(cls, d_p, d_q, nn_p=None, nn_q=None) -> "MapErrors":
+        """Derive every criterion from the two nearest-neighbour distance arrays."""
+        d_p = np.asarray(d_p, dtype=np.float64)
+        d_q = np.asarray(d_q, dtype=np.float64)
+        if d_p.ndim != 1 or d_q.ndim != 1 or not d_p.size or not d_q.size:
+            raise ValueError("d_p and d_q must be non-empty 1-D arrays of distances")
+        nn_p = np.full(d_p.shape, -1) if nn_p is None else np.asarray(nn_p)
+        nn_q = np.full(d_q.shape, -1) if nn_q is None else np.asarray(nn_q)
+        for a in (d_p, d_q, nn_p, nn_q):
+            a.setflags(write=False)
+        h_pq, h_qp = float(d_p.max()), float(d_q.max())
+        return cls(
+            # min(d_p) == min(d_q) mathematically; take both so rounding cannot split them
+            minimin=float(min(d_p.min(), d_q.min())),
+            e_mean=0.5 * (float(d_p.mean()) + float(d_q.mean())),
+            e_median=0.5 * (float(np.median(d_p)) + float(np.median(d_q))),
+            h_pq=h_pq, h_qp=h_qp, hausdorff=max(h_pq, h_qp),
+            n_p=int(d_p.size), n_q=int(d_q.size),
+            d_p=d_p, d_q=d_q, nn_p=nn_p, nn_q=nn_q,
+        )
+
+    @property
+    def mean_pq(self) -> float:
+        """First term of eq. (3) before halving: mean distance from P to Q."""
+        return float(self.d_p.mean())
+
+    @property
+    def mean_qp(self) -> float:
+        """Second term of eq. (3) before halving: mean distance from Q to P."""
+        return float(self.d_q.mean())
+
+    @property
+    def argmax_p(self) -> int:
+        """Index of the point of P that sets h(P, Q) (the first, if several tie)."""
+        return int(np.argmax(self.d_p))
+
+    @property
+    def argmax_q(self) -> int:
+        """Index of the point of Q that sets h(Q, P)."""
+        return int(np.argmax(self.d_q))
+
+    def as_dict(self) -> dict:
+        """The scalar fields (criteria and point counts) as a dict, e.g. for a pandas row."""
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name not in ("d_p", "d_q", "nn_p", "nn_q")}
+
+    def scaled(self, factor: float) -> "MapErrors":
+        """The same errors in other units (e.g. pixels -> metres: factor = pixel size)."""
+        factor = positive(factor, "factor")
+        return MapErrors.from_distances(self.d_p * factor, self.d_q * factor, self.nn_p, self.nn_q)
+
+
+def compare(P, Q, workers: int = -1) -> MapErrors:
+    """All criteria of Section 2 between maps P and Q, eqs. (2)-(6).
+
+    Parameters
+    ----------
+    P, Q : array_like, shape (N1, d) and (N2, d), d = 2 or 3
+        Map points, N1, N2 >= 1; no correspondence between them is needed. In the paper P is
+        the ultrasonic map and Q the laser reference, both in 1 cm pixels (`grid.pixelize`).
+    workers : int
+        Threads for the KD-tree queries (-1: all cores). Results do not depend on it.
+
+    Returns
+    -------
+    MapErrors
+        The criteria and the nearest-neighbour distances they come from.
+
+    Raises
+    ------
+    ValueError
+        If either map is empty, not of shape (N, 2) or (N, 3), non-numeric, has NaN or inf,
+        or if one map is 2-D and the other 3-D.
+    """
+    P, Q = as_point_pair(P, Q)
+    d_p, nn_p = nearest_distances(P, Q, workers)
+    d_q, nn_q = nearest_distances(Q, P, workers)
+    return MapErrors.from_distances(d_p, d_q, nn_p, nn_q)
+
+
+def e_mean(P, Q) -> float:
+    """Mean nearest-neighbour error between two point maps, eq. (3) of Barshan (2008).
+
+    E_mean = 1/2 (mean_i min_j d(p_i, q_j) + mean_j min_i d(p_i, q_j)).
+    Symmetric; zero only when the sets coincide; gaps and sparsity raise it.
+    """
+    return compare(P, Q).e_mean
+
+
+def e_median(P, Q) -> float:
+    """Median error, eq. (6): the mean of the two directed medians of nearest-neighbour
+    distances (an even count takes the mean of the two middle values)."""
+    return compare(P, Q).e_median
+
+
+def directed_hausdorff(P, Q) -> float:
+    """Directed Hausdorff distance h(P, Q) = max_i min_j d(p_i, q_j), eq. (4). Asymmetric."""
+    P, Q = as_point_pair(P, Q)
+    return float(nearest_distances(P, Q)[0].max())
+
+
+def hausdorff(P, Q) -> float:
+    """Hausdorff distance H(P, Q) = max(h(P, Q), h(Q, P)), eq. (5)."""
+    return compare(P, Q).hausdorff
+
+
+def minimin(P, Q) -> float:
+    """The minimin function D(P, Q) = min_i min_j d(p_i, q_j), eq. (2).
+
+    Zero as soon as one point of each set coincide: it says almost nothing about the maps,
+    which is why the paper sets it aside (Section 2).
+    """
+    P, Q = as_point_pair(P, Q)
+    return float(nearest_distances(P, Q)[0].min())
+
+
+def chamfer(P, Q) -> float:
+    """Chamfer distance mean(d_p) + mean(d_q) = 2 E_mean.
+
+    This is the unsquared convention of point-cloud-utils (`chamfer_distance`) and Open3D
+    (`compute_metrics`, Chamfer). PyTorch3D's default sums squared distances and is not
+    comparable.
+    """
+    e = compare(P, Q)
+    return e.mean_pq + e.mean_qp
+
+
+def modified_hausdorff(P, Q) -> float:
+    """Modified Hausdorff distance of Dubuisson and Jain (1994): max(mean(d_p), mean(d_q)).
+
+    It uses the same two directed means as E_mean but keeps the larger instead of averaging
+    them, so E_mean <= modified Hausdorff <= 2 E_mean.
+    """
+    e = compare(P, Q)
+    return max(e.mean_pq, e.mean_qp)
+
+
+def partial_hausdorff(P, Q, f: float = 0.5) -> float:
+    """Partial directed Hausdorff distance of Huttenlocher et al. (1993), ref. [27].
+
+    The K-th ranked value of d_p (ascending), K = max(1, ceil(f N1)), f in (0, 1]. f = 1 gives
+    h(P, Q); f = 0.5 gives the lower median of d_p, the robust half of E_median.
+    """
+    f = positive(f, "f")
+    if f > 1:
+        raise ValueError(f"f must lie in (0, 1], got {f}")
+    P, Q = as_point_pair(P, Q)
+    d_p = nearest_distances(P, Q)[0]
+    k = max(1, int(np.ceil(f * d_p.size - 1e-12)))
+    return float(np.partition(d_p, k - 1)[k - 1])
+
+
+class FScore(NamedTuple):
+    """F-score at a distance threshold, with its precision and recall."""
+
+    f: float
+    precision: float
+    recall: float
+
+
+def f_score(P, Q, tau: float) -> FScore:
+    """F-score of map P against reference Q at distance threshold tau.
+
+    precision = fraction of P with d_p <= tau, recall = fraction of Q with d_q <= tau,
+    f = 2 precision recall / (precision + recall) (0 when both are 0).
+
+    The count is inclusive (d <= tau), so a point exactly at tau counts as matched; Open3D and
+    the Tanks and Temples benchmark use the strict d < tau, which differs only for distances
+    that equal tau exactly (frequent on pixel maps, where distances are sqrt of integers).
+    """
+    tau = positive(tau, "tau")
+    e = compare(P, Q)
+    precision = float(np.mean(e.d_p <= tau))
+    recall = float(np.mean(e.d_q <= tau))
+    total = precision + recall
+    return FScore(2 * precision * recall / total if total else 0.0, precision, recall)

@@ -1,0 +1,83 @@
+"""Plotting helpers: one house style, the paper's colours, one `save_figure`.
+
+Every figure of the project is made by a helper in this package and written by
+`save_figure`, at a fixed size and dpi, with no timestamp in the file, so that re-running
+a notebook rewrites the same bytes.
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from pathlib import Path
+
+import matplotlib as mpl
+import matplotlib.pyplot as plt
+
+from ..paths import figures_dir
+
+#: Colours of the paper's Figure 3 (laser red, sensors green, methods blue / magenta / green).
+COLORS = {
+    "laser": "#d62728",
+    "sensors": "#2ca02c",
+    "method1": "#1f4fd6",
+    "method2": "#d01fb4",
+    "method3": "#1b9e3a",
+    "P": "#d62728",   # Figure 1: P in red
+    "Q": "#1f4fd6",   # Figure 1: Q in blue
+    "grey": "#7f7f7f",
+}
+METHOD_COLORS = {1: COLORS["method1"], 2: COLORS["method2"], 3: COLORS["method3"]}
+
+#: Fixed figure sizes (inches) and resolution.
+SIZES = {"single": (6.0, 4.5), "wide": (10.0, 4.5), "square": (5.5, 5.5), "grid": (10.0, 12.0)}
+DPI = 100
+
+STYLE = {
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "figure.figsize": SIZES["single"],
+    "font.size": 10,
+    "axes.titlesize": 10,
+    "axes.labelsize": 10,
+    "legend.fontsize": 8,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "image.cmap": "viridis",
+    "svg.hashsalt": "tofmap",
+    "path.simplify": False,
+}
+
+
+def use_style() -> None:
+    """Apply the house style to matplotlib's global rcParams (notebooks call it once)."""
+    mpl.rcParams.update(STYLE)
+
+
+@contextmanager
+def style():
+    """The house style for the figures made inside the block."""
+    with mpl.rc_context(STYLE):
+        yield
+
+
+def new_figure(size: str = "single", nrows: int = 1, ncols: int = 1, **kwargs):
+    """A figure of one of the fixed `SIZES` with its axes, in the house style."""
+    with style():
+        fig, axes = plt.subplots(nrows, ncols, figsize=SIZES[size], dpi=DPI,
+                                 layout="constrained", **kwargs)
+    return fig, axes
+
+
+def save_figure(fig, name: str, directory: Path | str | None = None) -> Path:
+    """Write `fig` as figures/NAME.png at the house dpi, byte-stable (no metadata).
+
+    `directory` defaults to the project's `figures/` folder (see `tofmap.paths`).
+    """
+    folder = figures_dir() if directory is None else Path(directory)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / (name if name.endswith(".png") else f"{name}.png")
+    fig.savefig(path, dpi=DPI, metadata={"Software": None})
+    return path
+
+
+__all__ = ["COLORS", "METHOD_COLORS", "SIZES", "DPI", "use_style", "style", "new_figure",
+           "save_figure"]

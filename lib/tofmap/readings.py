@@ -1,0 +1,215 @@
+"""`Readings`: a batch of sonar range readings, simulated or from a real robot.
+
+A reading is what a time-of-flight sensor reports (Section 3 of Barshan 2008): the
+transducer's position, its line of sight (LOS) and the range r = c t0 / 2 of the first echo.
+Everything downstream (the arc map and the three mapping methods) needs only these three
+quantities, so real robots' readings enter through the same container (`from_csv`).
+
+Readings with no echo are kept, marked `echo == False` (their `range` is the sensor's
+maximum range), so that a dataset records every firing; `echoes()` is the filter that the
+mapping methods apply before they use any reading.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+#: The mechanisms a reading can come from (`Readings.provenance`).
+PROVENANCES = ("specular", "corner", "edge", "multipath", "crosstalk", "erroneous",
+               "none", "unknown")
+
+#: Columns of the CSV format, in order; further columns are carried along as `extra`.
+CSV_COLUMNS = ("sensor_x", "sensor_y", "los_rad", "range_m")
+_OPTIONAL = ("echo", "pose_id", "sensor_id", "provenance")
+
+
+@dataclass(frozen=True, eq=False)
+class Readings:
+    """Sonar readings in a world frame, one row each.
+
+    Parameters
+    ----------
+    sensor_xy : array_like, shape (n, 2)
+        Transducer positions, metres.
+    los : array_like, shape (n,)
+        Line-of-sight angles, radians, counter-clockwise from the x axis.
+    range : array_like, shape (n,)
+        Measured ranges r = c t0 / 2, metres; finite and >= 0.
+    echo : array_like of bool, shape (n,), optional
+        False where the sensor heard no echo (range is then its maximum range).
+        Default: all True.
+    pose_id, sensor_id : array_like of int, shape (n,), optional
+        Which robot pose and which transducer fired; -1 when unknown.
+    provenance : array_like of str, shape (n,), optional
+        The physical mechanism behind each reading, one of `PROVENANCES`; simulated data
+        know it, real data are "unknown".
+    extra : pandas.DataFrame, optional
+        Further per-reading columns (timestamps, amplitudes ...), carried along unchanged.
+    """
+
+    sensor_xy: np.ndarray
+    los: np.ndarray
+    range: np.ndarray
+    echo: np.ndarray | None = None
+    pose_id: np.ndarray | None = None
+    sensor_id: np.ndarray | None = None
+    provenance: np.ndarray | None = None
+    extra: pd.DataFrame | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        xy = np.asarray(self.sensor_xy, dtype=float)
+        if xy.ndim == 1 and xy.size == 0:
+            xy = xy.reshape(0, 2)
+        if xy.ndim != 2 or xy.shape[1] != 2:
+            raise ValueError(f"Readings: sensor_xy must have shape (n, 2), got {xy.shape}")
+        n = len(xy)
+        los = self._column(self.los, n, "los", float)
+        rng = self._column(self.range, n, "range", float)
+        if not np.isfinite(xy).all():
+            raise ValueError("Readings: sensor_xy has NaN or infinite values")
+        if not np.isfinite(los).all():
+            raise ValueError("Readings: los has NaN or infinite values")
+        if not np.isfinite(rng).all():
+            i = int(np.flatnonzero(~np.isfinite(rng))[0])
+            raise ValueError(f"Readings: range has NaN or infinite values (first at row {i})")
+        if (rng < 0).any():
+            i = int(np.flatnonzero(rng < 0)[0])
+            raise ValueError(f"Readings: range must be >= 0, got {rng[i]} at row {i}")
+        echo = np.ones(n, bool) if self.echo is None else self._column(self.echo, n, "echo", bool)
+        pose = np.full(n, -1) if self.pose_id is None else self._column(self.pose_id, n, "pose_id", int)
+        sens = np.full(n, -1) if self.sensor_id is None else self._column(self.sensor_id, n, "sensor_id", int)
+        prov = (np.full(n, "unknown", dtype=object) if self.provenance is None
+                else self._column(self.provenance, n, "provenance", object).astype(str).astype(object))
+        unknown = set(prov) - set(PROVENANCES)
+        if unknown:
+            raise ValueError(f"Readings: unknown provenance {sorted(unknown)}; use one of {PROVENANCES}")
+        extra = None
+        if self.extra is not None:
+            extra = pd.DataFrame(self.extra).reset_index(drop=True)
+            if len(extra) != n:
+                raise ValueError(f"Readings: extra has {len(extra)} rows, expected {n}")
+        for name, value in (("sensor_xy", xy), ("los", los), ("range", rng), ("echo", echo),
+                            ("pose_id", pose), ("sensor_id", sens), ("provenance", prov),
+                            ("extra", extra)):
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    @staticmethod
+    def _column(values, n, name, dtype):
+        arr = np.asarray(values)
+        if arr.shape != (n,):
+            raise ValueError(f"Readings: {name} must have shape ({n},), got {arr.shape}")
+        if dtype is int:
+            if arr.size and not np.issubdtype(arr.dtype, np.integer):
+                if not np.all(np.isfinite(arr.astype(float))) or np.any(arr != np.round(arr)):
+                    raise ValueError(f"Readings: {name} must hold integers")
+            return arr.astype(np.int64)
+        if dtype is bool:
+            return arr.astype(bool)
+        if dtype is float:
+            try:
+                return arr.astype(np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"Readings: {name} must be numeric") from None
+        return arr
+
+    # -- size and selection ------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self.range)
+
+    def __getitem__(self, index) -> "Readings":
+        """Rows selected by a boolean mask, an index array or a slice."""
+        if isinstance(index, (int, np.integer)):
+            index = [index]
+        idx = np.arange(len(self))[index]
+        return Readings(self.sensor_xy[idx], self.los[idx], self.range[idx], self.echo[idx],
+                        self.pose_id[idx], self.sensor_id[idx], self.provenance[idx],
+                        None if self.extra is None else self.extra.iloc[idx])
+
+    def echoes(self) -> "Readings":
+        """The readings that heard an echo: the filter every mapping method applies."""
+        return self[self.echo]
+
+    @property
+    def directions(self) -> np.ndarray:
+        """Unit vectors along each line of sight, shape (n, 2)."""
+        return np.column_stack([np.cos(self.los), np.sin(self.los)])
+
+    @property
+    def los_points(self) -> np.ndarray:
+        """The point on each line of sight at the measured range, shape (n, 2)."""
+        return self.sensor_xy + self.range[:, None] * self.directions
+
+    @staticmethod
+    def concat(parts) -> "Readings":
+        """One `Readings` holding the rows of every part, in order."""
+        parts = list(parts)
+        if not parts:
+            raise ValueError("Readings.concat: nothing to concatenate")
+        extras = [p.extra for p in parts]
+        extra = None if any(e is None for e in extras) else pd.concat(extras, ignore_index=True)
+        return Readings(
+            np.concatenate([p.sensor_xy for p in parts]), np.concatenate([p.los for p in parts]),
+            np.concatenate([p.range for p in parts]), np.concatenate([p.echo for p in parts]),
+            np.concatenate([p.pose_id for p in parts]), np.concatenate([p.sensor_id for p in parts]),
+            np.concatenate([p.provenance for p in parts]), extra)
+
+    # -- tables and files --------------------------------------------------------------
+    def to_frame(self) -> pd.DataFrame:
+        """A DataFrame with the CSV columns first, then echo, ids, provenance, extras."""
+        df = pd.DataFrame({
+            "sensor_x": self.sensor_xy[:, 0], "sensor_y": self.sensor_xy[:, 1],
+            "los_rad": self.los, "range_m": self.range, "echo": self.echo,
+            "pose_id": self.pose_id, "sensor_id": self.sensor_id,
+            "provenance": pd.array(self.provenance, dtype=object),
+        })
+        if self.extra is not None:
+            df = pd.concat([df, self.extra.reset_index(drop=True)], axis=1)
+        return df
+
+    @classmethod
+    def from_frame(cls, df: pd.DataFrame, source: str = "table") -> "Readings":
+        """Readings from a table with at least the columns `CSV_COLUMNS`."""
+        missing = [c for c in CSV_COLUMNS if c not in df.columns]
+        if missing:
+            raise ValueError(f"{source}: missing column(s) {missing}; expected {list(CSV_COLUMNS)}")
+        for c in CSV_COLUMNS:
+            if not pd.api.types.is_numeric_dtype(df[c]):
+                raise ValueError(f"{source}: column {c!r} has non-numeric values")
+        opt = {c: df[c].to_numpy() for c in _OPTIONAL if c in df.columns}
+        if "echo" in opt:
+            opt["echo"] = opt["echo"].astype(str) if opt["echo"].dtype == object else opt["echo"]
+            if opt["echo"].dtype.kind in "US":
+                opt["echo"] = np.isin(np.char.lower(opt["echo"].astype(str)), ("1", "true"))
+        rest = [c for c in df.columns if c not in CSV_COLUMNS + _OPTIONAL]
+        try:
+            return cls(df[["sensor_x", "sensor_y"]].to_numpy(float), df["los_rad"].to_numpy(float),
+                       df["range_m"].to_numpy(float), extra=df[rest] if rest else None, **opt)
+        except ValueError as exc:
+            raise ValueError(f"{source}: {str(exc).removeprefix('Readings: ')}") from None
+
+    @classmethod
+    def from_csv(cls, path) -> "Readings":
+        """Read the CSV format: columns `sensor_x, sensor_y, los_rad, range_m` (metres,
+        radians), optional `echo, pose_id, sensor_id, provenance`, any others carried along."""
+        path = Path(path)
+        try:
+            df = pd.read_csv(path)
+        except FileNotFoundError:
+            raise FileNotFoundError(f"{path}: no such file") from None
+        except pd.errors.EmptyDataError:
+            raise ValueError(f"{path}: the file is empty") from None
+        return cls.from_frame(df, source=str(path))
+
+    def to_csv(self, path) -> None:
+        """Write the CSV format read by `from_csv` (shortest round-trip floats: lossless)."""
+        df = self.to_frame()
+        df["echo"] = df["echo"].astype(int)
+        df.to_csv(path, index=False, lineterminator="\n")
+
+    def __repr__(self) -> str:
+        return f"Readings(n={len(self)}, echoes={int(self.echo.sum())})"
