@@ -1,7 +1,8 @@
 """Where the project's data and figures live.
 
 Notebooks run in `notebooks/`, tests and `make` at the top level: both find the project by
-walking up from the working directory to the folder that holds `pyproject.toml` and `data/`.
+walking up from the working directory to the folder that holds `pyproject.toml` and
+`lib/tofmap/` (this project's checkout).
 Outside a checkout (an installed package), the working directory is used.
 """
 from __future__ import annotations
@@ -10,10 +11,10 @@ from pathlib import Path
 
 
 def project_root(start: Path | None = None) -> Path:
-    """The nearest folder at or above `start` (default: cwd) with pyproject.toml and data/."""
+    """The nearest checkout of this project at or above `start` (default: cwd)."""
     here = Path.cwd() if start is None else Path(start)
     for folder in (here, *here.parents):
-        if (folder / "pyproject.toml").is_file() and (folder / "data").is_dir():
+        if (folder / "pyproject.toml").is_file() and (folder / "lib" / "tofmap").is_dir():
             return folder
     return here
 
