@@ -22,3 +22,8 @@ reproduce: $(STAMP)
 ## test: unit and property tests, then every notebook under strict nbval
 test: $(STAMP)
 	$(PY) -m pytest -n 2 --dist loadscope tests notebooks --nbval --nbval-cell-timeout=300
+
+## bench: speed of the criteria and methods against the tools users would pick instead
+bench: $(STAMP)
+	$(PY) -m pip install --quiet -r benchmarks/requirements.txt
+	$(PY) benchmarks/bench.py

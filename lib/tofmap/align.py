@@ -1,0 +1,155 @@
+"""Rigid alignment of two maps without correspondences: point-to-point ICP.
+
+Section 5 of Barshan (2008) notes that localisation errors shift and rotate an acquired map
+with respect to the reference and may dominate the map error. Aligning P to Q first and
+comparing again separates the two: what alignment removes is (at most) localisation error,
+what remains is mapping error.
+
+ICP (Besl and McKay 1992): match every point of P to its nearest neighbour in Q (one KD-tree
+query), solve the best rigid motion for those matches in closed form (Arun et al. 1987 /
+Kabsch: SVD of the cross-covariance), repeat until the mean matched distance stops falling.
+The trimmed variant (Chetverikov et al. 2002) fits only the best (1 - trim) share of the
+matches at each step, so outliers (multipath points of a sonar map) do not pull the fit.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .validation import as_point_pair, positive
+
+
+@dataclass(frozen=True, eq=False)
+class Alignment:
+    """A rigid motion x -> R x + t that aligns P to Q, and how well it does.
+
+    Attributes
+    ----------
+    rotation : ndarray (d, d)
+        Proper rotation (det = +1).
+    translation : ndarray (d,)
+    iterations : int
+        ICP iterations run.
+    converged : bool
+        Whether the mean matched distance stopped changing (by less than `tolerance`).
+    fitness : float
+        Share of the points of P within `inlier_distance` of Q after alignment.
+    rmse : float
+        Root-mean-square distance of those inliers to their nearest points of Q.
+    inlier_distance : float
+        The distance used for `fitness` and `rmse`.
+    """
+
+    rotation: np.ndarray
+    translation: np.ndarray
+    iterations: int
+    converged: bool
+    fitness: float
+    rmse: float
+    inlier_distance: float
+
+    def apply(self, points) -> np.ndarray:
+        """The points moved by the alignment: R x + t for each row x."""
+        pts = np.asarray(points, dtype=float)
+        return pts @ self.rotation.T + self.translation
+
+    @property
+    def angle_deg(self) -> float:
+        """Rotation angle in degrees (2-D: signed, counter-clockwise; 3-D: magnitude)."""
+        R = self.rotation
+        if R.shape == (2, 2):
+            return float(np.degrees(np.arctan2(R[1, 0], R[0, 0])))
+        return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))))
+
+    @property
+    def shift(self) -> float:
+        """Length of the translation."""
+        return float(np.linalg.norm(self.translation))
+
+
+def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation R and translation t minimising sum w_i |R a_i + t - b_i|^2 (Kabsch/Arun).
+
+    A and B are matched rows, shape (n, d). Reflections are excluded (det R = +1).
+    """
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    w = np.ones(len(A)) if weights is None else np.asarray(weights, float)
+    w = w / w.sum()
+    ca, cb = w @ A, w @ B
+    H = (A - ca).T @ ((B - cb) * w[:, None])
+    U, _, Vt = np.linalg.svd(H)
+    D = np.eye(A.shape[1])
+    D[-1, -1] = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
+    R = Vt.T @ D @ U.T
+    return R, cb - R @ ca
+
+
+def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float = 1e-10,
+        inlier_distance: float | None = None, init: tuple | None = None) -> Alignment:
+    """Align map P to map Q by (trimmed) point-to-point ICP.
+
+    Parameters
+    ----------
+    P, Q : array_like (N1, d), (N2, d), d = 2 or 3
+        The map to move and the reference. N1 >= d + 1 points are needed to fix a rotation.
+    trim : float in [0, 1)
+        Share of the worst matches ignored at each iteration (0: plain ICP). Use the expected
+        outlier share of P, or a little more.
+    max_iterations : int
+    tolerance : float
+        Stop when the mean matched distance changes by less than this, relative to its value.
+    inlier_distance : float, optional
+        Distance under which a point of P counts as matched, for `fitness` and `rmse`.
+        Default: 3 times the median nearest-neighbour spacing of Q, a scale-free choice ("within
+        about a sample spacing of the reference").
+    init : (R, t), optional
+        Starting motion (default: identity).
+
+    Returns
+    -------
+    Alignment
+    """
+    P, Q = as_point_pair(P, Q)
+    d = P.shape[1]
+    if len(P) < d + 1:
+        raise ValueError(f"P: {len(P)} point(s) cannot fix a {d}-D rigid motion; need >= {d + 1}")
+    if not 0.0 <= float(trim) < 1.0:
+        raise ValueError(f"trim must lie in [0, 1), got {trim}")
+    if int(max_iterations) < 1:
+        raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
+    tree = cKDTree(Q)
+    if inlier_distance is None:
+        if len(Q) > 1:
+            spacing = float(np.median(tree.query(Q, k=2)[0][:, 1]))
+        else:
+            spacing = 0.0
+        inlier_distance = 3 * spacing if spacing > 0 else 1.0
+    inlier_distance = positive(inlier_distance, "inlier_distance")
+
+    R, t = (np.eye(d), np.zeros(d)) if init is None else (np.asarray(init[0], float),
+                                                          np.asarray(init[1], float))
+    keep_n = max(d + 1, int(np.ceil((1.0 - trim) * len(P))))
+    previous = np.inf
+    converged = False
+    iterations = 0
+    for iterations in range(1, int(max_iterations) + 1):
+        X = P @ R.T + t
+        dist, idx = tree.query(X, workers=-1)
+        if keep_n < len(P):
+            keep = np.argpartition(dist, keep_n - 1)[:keep_n]
+        else:
+            keep = slice(None)
+        # solve from the original P each time: no drift from composing small steps
+        R, t = rigid_fit(P[keep], Q[idx[keep]])
+        err = float(np.mean(dist[keep]))
+        if abs(previous - err) <= tolerance * max(err, 1e-300):
+            converged = True
+            break
+        previous = err
+
+    dist = tree.query(P @ R.T + t, workers=-1)[0]
+    inliers = dist <= inlier_distance
+    rmse = float(np.sqrt(np.mean(dist[inliers] ** 2))) if inliers.any() else float("nan")
+    return Alignment(R, t, iterations, converged, float(inliers.mean()), rmse, inlier_distance)

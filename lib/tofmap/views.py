@@ -1,0 +1,63 @@
+"""Sectoral views: which points a sensor could have seen (Section 5 of Barshan 2008).
+
+The criterion compares two maps over the same part of the scene: "in case the sensing
+modalities take partial views or scans of the environment, we assume that they correspond to
+the same sectoral scan" (Section 5). Each firing of a sonar sees a sector of half-angle
+theta0 about its line of sight; the laser sees its field of view. `in_sectors` tells which
+points lie inside at least one of a set of sectors, so that both maps can be cropped to the
+region both sensors viewed.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .validation import as_points
+
+
+def in_sectors(points, origins, headings, half_angle, max_range=np.inf,
+               chunk: int = 4_000_000) -> np.ndarray:
+    """Boolean mask: does each point lie inside at least one sector?
+
+    Sector k is the set of x with |angle(x - o_k) - heading_k| <= half_angle_k and
+    |x - o_k| <= max_range_k.
+
+    Parameters
+    ----------
+    points : array_like (M, 2)
+    origins : array_like (K, 2)
+        Sector apexes (sensor positions).
+    headings : array_like (K,)
+        Sector axes (lines of sight), radians.
+    half_angle : float or array_like (K,)
+        Half-angles, radians, in (0, pi].
+    max_range : float or array_like (K,)
+        Radii of the sectors (default: unbounded, i.e. angular sectors).
+    chunk : int
+        Points x sectors evaluated at once (bounds memory; the answer does not depend on it).
+    """
+    X = as_points(points, "points")
+    O = as_points(origins, "origins")
+    if X.shape[1] != 2 or O.shape[1] != 2:
+        raise ValueError("in_sectors works on 2-D points and origins")
+    K = len(O)
+    h = np.broadcast_to(np.asarray(headings, float), (K,))
+    half = np.broadcast_to(np.asarray(half_angle, float), (K,))
+    rmax = np.broadcast_to(np.asarray(max_range, float), (K,))
+    if not np.isfinite(h).all():
+        raise ValueError("headings must be finite")
+    if not ((half > 0) & (half <= np.pi)).all():
+        raise ValueError("half_angle must lie in (0, pi]")
+    if not (rmax > 0).all():
+        raise ValueError("max_range must be > 0")
+    cos_half = np.cos(half)
+    u = np.column_stack([np.cos(h), np.sin(h)])
+    inside = np.zeros(len(X), bool)
+    step = max(1, int(chunk) // max(K, 1))
+    for start in range(0, len(X), step):
+        sl = slice(start, start + step)
+        v = X[sl, None, :] - O[None, :, :]                    # (m, K, 2)
+        dist = np.hypot(v[..., 0], v[..., 1])
+        along = v[..., 0] * u[:, 0] + v[..., 1] * u[:, 1]    # |v| cos(angle to axis)
+        ok = (along >= cos_half * dist - 1e-12) & (dist <= rmax)
+        inside[sl] = ok.any(axis=1)
+    return inside

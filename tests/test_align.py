@@ -1,0 +1,115 @@
+"""Tests of tofmap.align (ICP) and of how the criteria respond to a rigid shift."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from tofmap import metrics
+from tofmap.align import icp, rigid_fit
+
+
+def rot2(deg):
+    a = np.deg2rad(deg)
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def room_outline(n=600):
+    """An L-shaped wall and a curved wall: a shape with no sliding symmetry."""
+    t = np.linspace(0, 1, n)
+    wall = np.column_stack([4 * t, np.zeros(n)])
+    side = np.column_stack([np.zeros(n // 2), 2 * t[: n // 2]])
+    curve = np.column_stack([4 + 0.5 * np.sin(3 * t), 2.5 * t])
+    return np.vstack([wall, side, curve])
+
+
+def test_rigid_fit_exact_on_exact_matches():
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(30, 3))
+    R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    R *= np.sign(np.linalg.det(R))
+    B = A @ R.T + [1, 2, 3]
+    R_est, t_est = rigid_fit(A, B)
+    np.testing.assert_allclose(R_est, R, atol=1e-12)
+    np.testing.assert_allclose(t_est, [1, 2, 3], atol=1e-12)
+
+
+def test_rigid_fit_never_reflects():
+    A = np.array([[0, 0], [1, 0], [0, 1.0]])
+    B = A * [-1, 1]  # a mirror image
+    R, _ = rigid_fit(A, B)
+    assert np.linalg.det(R) == pytest.approx(1.0)
+
+
+def test_icp_recovers_known_motion_of_noisy_map():
+    rng = np.random.default_rng(2)
+    Q = room_outline()
+    R_true, t_true = rot2(5.0), np.array([0.12, -0.08])
+    P = (Q @ R_true.T + t_true) + rng.normal(0, 0.004, Q.shape)
+    al = icp(P, Q)
+    # the recovered motion undoes the applied one
+    np.testing.assert_allclose(al.rotation, R_true.T, atol=2e-3)
+    np.testing.assert_allclose(al.apply(Q @ R_true.T + t_true), Q, atol=5e-3)
+    assert al.angle_deg == pytest.approx(-5.0, abs=0.1)
+    assert al.converged and al.fitness > 0.99
+
+
+def test_icp_identical_maps_fitness_one():
+    Q = room_outline()
+    al = icp(Q, Q.copy())
+    assert al.fitness == 1.0 and al.rmse == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(al.rotation, np.eye(2), atol=1e-12)
+    np.testing.assert_allclose(al.translation, 0, atol=1e-12)
+
+
+def test_icp_3d():
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(-1, 1, size=(800, 3)) * [3, 2, 1]
+    a = np.deg2rad(3)
+    R = np.array([[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]])
+    P = Q @ R.T + [0.02, 0.01, -0.03]
+    al = icp(P, Q)
+    np.testing.assert_allclose(al.apply(P), Q, atol=1e-6)
+    assert al.angle_deg == pytest.approx(3.0, abs=1e-4)
+
+
+def test_trimming_ignores_injected_outliers():
+    rng = np.random.default_rng(4)
+    Q = room_outline()
+    R_true, t_true = rot2(-3.0), np.array([-0.05, 0.1])
+    moved = Q @ R_true.T + t_true
+    outliers = rng.uniform([5, 3], [7, 5], size=(150, 2))  # 10 % far multipath-like points
+    P = np.vstack([moved, outliers])
+    plain, trimmed = icp(P, Q), icp(P, Q, trim=0.15)
+    err_plain = np.abs(plain.apply(moved) - Q).max()
+    err_trim = np.abs(trimmed.apply(moved) - Q).max()
+    # point-to-point ICP stops at a fixed point of its matching, within about one sample
+    # spacing of the reference (6.7 mm here); the untrimmed fit is pulled by the outliers
+    spacing = 4 / 600
+    assert err_trim < 2 * spacing
+    assert err_plain > 20 * spacing
+    assert trimmed.fitness == pytest.approx(len(moved) / len(P), abs=0.01)
+
+
+def test_icp_bad_input():
+    Q = room_outline()
+    with pytest.raises(ValueError, match="trim"):
+        icp(Q, Q, trim=1.0)
+    with pytest.raises(ValueError, match="cannot fix"):
+        icp(Q[:2], Q)
+    with pytest.raises(ValueError, match="2-D but Q is 3-D"):
+        icp(Q, np.zeros((5, 3)))
+    with pytest.raises(ValueError, match="inlier_distance"):
+        icp(Q, Q, inlier_distance=-1)
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.floats(0.0, 0.5), st.floats(0, 2 * np.pi))
+def test_shift_raises_e_mean_by_about_delta_on_dense_wall(delta, heading):
+    # a dense straight wall 10 m long, sampled every 1 mm; a shift delta across it raises E_mean
+    # by delta (P to Q and Q to P both grow by delta); along it, by almost nothing
+    x = np.arange(0, 10, 0.001)
+    Q = np.column_stack([x, np.zeros_like(x)])
+    shift = delta * np.array([np.cos(heading), np.sin(heading)])
+    e = metrics.compare(Q + shift, Q)
+    across = abs(shift[1])
+    assert e.e_mean == pytest.approx(across, abs=1e-3 + 0.6 * abs(shift[0]) * abs(shift[0]) / 10 + 5e-4)
+    assert e.e_mean >= across - 1e-12
