@@ -1,0 +1,162 @@
+"""The Polaroid 6500 transducer: speed of sound, time of flight, beam width and pattern.
+
+Section 3 of Barshan (2008): the transducer works at f0 = 49.4 kHz with an aperture of
+radius a = 2.0 cm; its half-beamwidth is theta0 = asin(0.61 c / (a f0)) = 12.2 deg, and a
+reading is the range r = c t0 / 2 of the first echo's round-trip time t0.
+
+Two beam patterns are offered. The piston model (a circular plane piston in a rigid baffle)
+is the physical one; its first null is exactly theta0. The Gaussian approximation is the
+common engineering model. The simulator (`tofmap.sonar`) uses the **piston** pattern on
+transmit and on receive, so that the beam edge at theta0 is a true null, as in the paper's
+definition of the beam width.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import j1
+
+from .validation import positive
+
+#: Resonance frequency of the Polaroid 6500 transducer, Hz [paper, Section 3].
+F0 = 49.4e3
+#: Aperture radius of the Polaroid 6500 transducer, m [paper, Section 3].
+A = 0.02
+#: Room temperature assumed throughout, deg C (a laboratory; the paper does not state it).
+T_ROOM = 20.0
+
+
+def speed_of_sound(temperature_c: float = T_ROOM) -> float:
+    """Speed of sound in dry air, c = 331.3 sqrt(1 + T / 273.15) m/s.
+
+    The ideal-gas law for air [lit]; about 343.4 m/s at 20 deg C.
+
+    Parameters
+    ----------
+    temperature_c : float
+        Air temperature, deg C; must be above absolute zero.
+    """
+    try:
+        t = float(temperature_c)
+    except (TypeError, ValueError):
+        raise ValueError(f"temperature_c must be a number, got {temperature_c!r}") from None
+    if not np.isfinite(t) or t <= -273.15:
+        raise ValueError(f"temperature_c must be finite and above -273.15 deg C, got {temperature_c!r}")
+    return 331.3 * float(np.sqrt(1.0 + t / 273.15))
+
+
+#: Speed of sound at `T_ROOM`, m/s.
+C = speed_of_sound()
+
+
+def theta0(c: float | None = None, f0: float = F0, a: float = A) -> float:
+    """Half-beamwidth theta0 = asin(0.61 c / (a f0)), radians (Section 3 of the paper).
+
+    The angle of the first null of a circular piston's far-field pattern (0.61 = 3.83 / 2 pi,
+    the first zero of J1 over 2 pi).
+
+    Parameters
+    ----------
+    c : float, optional
+        Speed of sound, m/s; default `speed_of_sound()` at 20 deg C.
+    f0 : float
+        Transducer frequency, Hz.
+    a : float
+        Aperture radius, m.
+
+    Raises
+    ------
+    ValueError
+        When an input is not a finite positive number, or when 0.61 c / (a f0) >= 1 (the
+        aperture is too small for the wavelength: the beam has no null, theta0 is undefined).
+    """
+    c = C if c is None else positive(c, "c (speed of sound)")
+    f0 = positive(f0, "f0 (frequency)")
+    a = positive(a, "a (aperture radius)")
+    s = 0.61 * c / (a * f0)
+    if s >= 1.0:
+        raise ValueError(
+            f"theta0: 0.61 c / (a f0) = {s:.3f} >= 1, so the beam has no first null "
+            f"(aperture a = {a} m too small for wavelength c / f0 = {c / f0:.4f} m)")
+    return float(np.arcsin(s))
+
+
+#: Half-beamwidth at 20 deg C, radians (about 12.2 deg).
+THETA0 = theta0()
+
+
+def range_from_tof(t0, c: float | None = None):
+    """Range r = c t0 / 2 from the round-trip time of flight t0 (seconds), metres."""
+    c = C if c is None else positive(c, "c (speed of sound)")
+    t0 = np.asarray(t0, dtype=float)
+    if np.any(t0 < 0) or not np.all(np.isfinite(t0)):
+        raise ValueError("range_from_tof: time of flight t0 must be finite and >= 0")
+    r = c * t0 / 2.0
+    return float(r) if r.ndim == 0 else r
+
+
+def tof_from_range(r, c: float | None = None):
+    """Round-trip time of flight t0 = 2 r / c (seconds) for a range r in metres."""
+    c = C if c is None else positive(c, "c (speed of sound)")
+    r = np.asarray(r, dtype=float)
+    if np.any(r < 0) or not np.all(np.isfinite(r)):
+        raise ValueError("tof_from_range: range r must be finite and >= 0")
+    t = 2.0 * r / c
+    return float(t) if t.ndim == 0 else t
+
+
+def wavenumber(c: float | None = None, f0: float = F0) -> float:
+    """k = 2 pi f0 / c, 1/m."""
+    c = C if c is None else positive(c, "c (speed of sound)")
+    return 2.0 * np.pi * positive(f0, "f0 (frequency)") / c
+
+
+def piston_pattern(theta, c: float | None = None, f0: float = F0, a: float = A):
+    """Far-field amplitude directivity of a circular piston, D = 2 J1(x) / x, x = k a sin theta.
+
+    D(0) = 1 and D(theta0) = 0 (its first null, where x = 3.83) [lit: Kuc & Siegel 1987].
+    Beyond the main lobe the side lobes are returned with their sign removed (|D|): the
+    first side lobe is 0.13 (-17.6 dB) of the main lobe.
+
+    Parameters
+    ----------
+    theta : array_like
+        Angle off the transducer axis, radians.
+    """
+    k = wavenumber(c, f0)
+    a = positive(a, "a (aperture radius)")
+    x = k * a * np.sin(np.asarray(theta, dtype=float))
+    small = np.abs(x) < 1e-8
+    safe = np.where(small, 1.0, x)
+    d = np.where(small, 1.0, 2.0 * j1(safe) / safe)
+    d = np.abs(d)
+    return float(d) if d.ndim == 0 else d
+
+
+def main_lobe(theta, c: float | None = None, f0: float = F0, a: float = A):
+    """The piston pattern inside its main lobe (|theta| < theta0) and 0 outside.
+
+    This is what `tofmap.sonar` uses: the Polaroid's side lobes are 17.6 dB down on one
+    way, 35 dB down on a round trip, far below the detection threshold for every reflector
+    in the experiments, so they are dropped and the beam edge is the null at theta0.
+    """
+    th = np.abs(np.asarray(theta, dtype=float))
+    t0 = theta0(c, f0, a)
+    d = np.where(th < t0, piston_pattern(np.minimum(th, t0), c, f0, a), 0.0)
+    return float(d) if d.ndim == 0 else d
+
+
+def gaussian_pattern(theta, theta0: float = THETA0):
+    """Gaussian approximation of the beam, A(theta) = exp(-2 theta^2 / theta0^2) [lit].
+
+    It matches the piston main lobe's curvature only roughly and has no null; it is the
+    engineering model used by many mapping papers, offered here for comparison.
+    """
+    t0 = positive(theta0, "theta0")
+    if t0 >= np.pi / 2:
+        raise ValueError(f"theta0 must lie in (0, 90) deg, got {np.degrees(t0):.2f} deg")
+    g = np.exp(-2.0 * np.asarray(theta, dtype=float) ** 2 / t0 ** 2)
+    return float(g) if g.ndim == 0 else g
+
+
+__all__ = ["F0", "A", "T_ROOM", "C", "THETA0", "speed_of_sound", "theta0", "range_from_tof",
+           "tof_from_range", "wavenumber", "piston_pattern", "main_lobe", "gaussian_pattern"]

@@ -1,0 +1,107 @@
+"""Figures of the sonar model: beam patterns, scenes with sensors and laser (Figure 3, top
+row), echo paths of single firings, readings coloured by provenance."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import beam
+from . import COLORS, new_figure
+
+#: Colour of each provenance (the mechanisms behind readings).
+PROVENANCE_COLORS = {"specular": "#1f4fd6", "corner": "#17becf", "edge": "#ff7f0e",
+                     "multipath": "#d01fb4", "crosstalk": "#8c564b", "erroneous": "#000000",
+                     "none": "#bbbbbb", "unknown": "#7f7f7f"}
+
+
+def beam_patterns(ax, c=None):
+    """Piston directivity (one way, and the round trip D^2) and the Gaussian approximation."""
+    th0 = beam.theta0(c)
+    th = np.radians(np.linspace(-40, 40, 801))
+    ax.plot(np.degrees(th), beam.piston_pattern(th, c), color=COLORS["method1"], label="piston |2J1(x)/x|")
+    ax.plot(np.degrees(th), beam.main_lobe(th, c) ** 2, color=COLORS["method3"],
+            label="main lobe, round trip (simulator)")
+    ax.plot(np.degrees(th), beam.gaussian_pattern(th, th0), "--", color=COLORS["method2"],
+            label="Gaussian exp(-2 theta^2/theta0^2)")
+    for s in (-1, 1):
+        ax.axvline(s * np.degrees(th0), color=COLORS["grey"], lw=0.8)
+    ax.set_xlabel("angle off axis (deg)")
+    ax.set_ylabel("relative amplitude")
+    ax.legend(loc="upper right")
+    return ax
+
+
+def draw_scene(ax, scene, color="0.25", lw=1.2):
+    lines, circles = scene.outline()
+    for pts in lines:
+        ax.plot(pts[:, 0], pts[:, 1], color=color, lw=lw)
+    for (cx, cy), r in circles:
+        t = np.linspace(0, 2 * np.pi, 120)
+        ax.plot(cx + r * np.cos(t), cy + r * np.sin(t), color=color, lw=lw)
+    ax.set_aspect("equal")
+    return ax
+
+
+def scene_overview(ax, dataset, title=None):
+    """Figure 3 top row: laser points (red) and the transducer positions (green)."""
+    ax.plot(dataset.laser[:, 0], dataset.laser[:, 1], ".", ms=1, color=COLORS["laser"], label="laser")
+    xy = np.unique(dataset.readings.sensor_xy, axis=0)
+    ax.plot(xy[:, 0], xy[:, 1], ".", ms=2, color=COLORS["sensors"], label="sonar positions")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or f"experiment {dataset.experiment}: {dataset.meta['name']}")
+    return ax
+
+
+def figure3_top_row(datasets):
+    fig, axes = new_figure("wide", 1, len(datasets))
+    for ax, d in zip(np.atleast_1d(axes), datasets):
+        scene_overview(ax, d)
+    np.atleast_1d(axes)[0].legend(loc="lower left", markerscale=6)
+    return fig
+
+
+def echo_example(ax, scene, sensor_xy, los, params, title="", rx_xy=None, rx_los=None):
+    """One firing: the scene, the beam wedge, the first detected echo's path and its arc."""
+    from ..sonar import echo_paths
+
+    draw_scene(ax, scene)
+    th0 = params.theta0
+    s = np.asarray(sensor_xy, float)
+    for a in (-th0, th0):
+        ax.plot([s[0], s[0] + 3 * np.cos(los + a)], [s[1], s[1] + 3 * np.sin(los + a)],
+                color=COLORS["sensors"], lw=0.6, ls=":")
+    df = echo_paths(scene, s, los, params, rx_xy, rx_los)
+    if len(df):
+        first = df.iloc[0]
+        v = first["vertices"]
+        ax.plot(v[:, 0], v[:, 1], "-", color=PROVENANCE_COLORS[first["provenance"]], lw=1.2,
+                label=f"{first['provenance']}, order {first['order']}")
+        r = first["t_det_range_m"]
+        base = np.asarray(s if rx_xy is None else rx_xy, float)
+        phi = los if rx_los is None else rx_los
+        t = np.linspace(phi - th0, phi + th0, 60)
+        ax.plot(base[0] + r * np.cos(t), base[1] + r * np.sin(t), color=COLORS["method1"], lw=2,
+                label=f"arc, r = {r:.3f} m")
+        ax.legend(loc="lower left")
+    ax.plot(*s, "o", color=COLORS["sensors"], ms=5)
+    ax.set_title(title)
+    return ax
+
+
+def provenance_map(ax, dataset):
+    """Method-1 points (s + r u) of every echo, coloured by the mechanism behind it."""
+    draw_scene(ax, dataset.scene, color="0.6", lw=0.8)
+    r = dataset.readings.echoes()
+    pts = r.los_points
+    for name, col in PROVENANCE_COLORS.items():
+        m = r.provenance == name
+        if m.any():
+            ax.plot(pts[m, 0], pts[m, 1], ".", ms=3, color=col, label=f"{name} ({int(m.sum())})")
+    ax.legend(loc="best", markerscale=3)
+    ax.set_title(f"experiment {dataset.experiment}: line-of-sight points by provenance")
+    return ax
+
+
+__all__ = ["PROVENANCE_COLORS", "beam_patterns", "draw_scene", "scene_overview", "figure3_top_row",
+           "echo_example", "provenance_map"]

@@ -1,0 +1,93 @@
+import filecmp
+import json
+
+import numpy as np
+import pytest
+
+from tofmap import experiments, paths, readings
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    out = tmp_path_factory.mktemp("data")
+    experiments.write_all(out)
+    return out
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_regenerated_files_identical_to_committed(generated, k):
+    committed = paths.data_dir()
+    names = [p.name for p in generated.glob(f"experiment{k}_*")]
+    assert names
+    for name in names:
+        assert (committed / name).is_file(), f"data/{name} missing: run make reproduce"
+        assert filecmp.cmp(generated / name, committed / name, shallow=False), name
+
+
+def test_generate_is_deterministic():
+    a, b = experiments.generate(1), experiments.generate(1)
+    assert np.array_equal(a.readings.range, b.readings.range)
+    assert np.array_equal(a.laser, b.laser)
+    c = experiments.generate(1, seed=7)
+    assert not np.array_equal(a.readings.range, c.readings.range)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_load_equals_generate(generated, k):
+    a, b = experiments.generate(k), experiments.load(k, generated)
+    for name in ("sensor_xy", "los", "range", "echo", "pose_id", "sensor_id"):
+        assert np.array_equal(getattr(a.readings, name), getattr(b.readings, name)), name
+    assert (a.readings.provenance == b.readings.provenance).all()
+    assert np.array_equal(a.laser, b.laser) and np.array_equal(a.poses, b.poses)
+    assert a.meta == b.meta
+    if k == 2:
+        assert np.array_equal(a.reference, b.reference)
+    else:
+        assert b.reference is None
+
+
+@pytest.mark.parametrize("bad", [0, 4, "1", 1.5, None])
+def test_unknown_experiment_raises(bad):
+    with pytest.raises(ValueError, match=r"valid experiments are \[1, 2, 3\]"):
+        experiments.generate(bad)
+    with pytest.raises(ValueError, match="valid experiments"):
+        experiments.load(bad)
+
+
+def test_load_missing_files_hints_make_reproduce(tmp_path):
+    with pytest.raises(FileNotFoundError, match="make reproduce"):
+        experiments.load(1, tmp_path)
+
+
+def test_datasets_follow_the_paper():
+    d1 = experiments.load(1)
+    assert len(d1.poses) == 61 and sorted(set(d1.readings.sensor_id)) == [0, 1, 2, 14, 15]
+    d2 = experiments.load(2)
+    assert d2.poses[[0, -1], 0].tolist() == [-0.75, 0.75] and len(d2.poses) == 61
+    assert d2.reference.shape[1] == 2 and len(d2.reference) > 1000
+    # the reference follows the laser data closely (9th-order fit)
+    assert np.abs(np.interp(d2.laser[:, 0], *d2.reference.T) - d2.laser[:, 1]).mean() < 0.01
+    d3 = experiments.load(3)
+    assert len(set(d3.readings.sensor_id)) == 16
+    # one loop around the room: the robot visits every side
+    x, y = d3.poses[:, 0], d3.poses[:, 1]
+    assert x.min() < 1.0 and x.max() > 3.0 and y.min() < 1.0 and y.max() > 2.5
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_meta_records_seed_parameters_and_provenance(k):
+    m = experiments.load(k).meta
+    assert m["seed"] == experiments.EXPERIMENTS[k]["seed"]
+    assert {"sonar", "laser", "surfaces", "motion", "generator_version"} <= set(m)
+    assert sum(m["provenance_counts"].values()) == m["n_readings"]
+    assert set(m["provenance_counts"]) <= set(readings.PROVENANCES)
+
+
+def test_meta_json_sorted_indent_1():
+    text = (paths.data_dir() / "experiment1_meta.json").read_text()
+    assert text == json.dumps(json.loads(text), sort_keys=True, indent=1) + "\n"
+
+
+def test_main_writes_to_out(tmp_path):
+    assert experiments.main(["--out", str(tmp_path)]) == 0
+    assert (tmp_path / "experiment2_reference.csv").is_file()

@@ -1,0 +1,66 @@
+import numpy as np
+import pytest
+
+from tofmap import robot
+
+
+def test_ring_angles_22_5_deg_apart():
+    ang = np.degrees(robot.sensor_angle(list(robot.FRONT_FIVE)))
+    assert ang.tolist() == pytest.approx([-45.0, -22.5, 0.0, 22.5, 45.0])
+
+
+def test_fire_positions_on_the_ring():
+    f = robot.fire(np.array([[1.0, 2.0, 0.5]]), robot.ALL_SIXTEEN)
+    d = np.linalg.norm(f.sensor_xy - [1.0, 2.0], axis=1)
+    assert d == pytest.approx(np.full(16, robot.RING_RADIUS))
+    # each transducer looks radially outwards
+    out = (f.sensor_xy - [1.0, 2.0]) / d[:, None]
+    assert np.allclose(out, np.column_stack([np.cos(f.los), np.sin(f.los)]))
+
+
+def test_neighbours_are_ring_neighbours_within_a_pose():
+    f = robot.fire(np.zeros((2, 3)), robot.FRONT_FIVE)
+    # second pose, transducer 14 (-45 deg) has no fired right neighbour (13), left = 15
+    row = 5
+    assert f.sensor_id[row] == 14
+    assert f.neighbours[row].tolist() == [-1, 6]
+    assert f.neighbours[7].tolist() == [6, 8]
+
+
+def test_rotation_poses_minus_30_to_30_in_1_deg():
+    p = robot.rotation()
+    assert len(p) == 61
+    assert np.degrees(p[[0, -1], 2]) == pytest.approx([60.0, 120.0])
+
+
+def test_translation_every_2_5_cm():
+    p = robot.translation()
+    assert len(p) == 61
+    assert np.diff(p[:, 0]) == pytest.approx(np.full(60, 0.025))
+
+
+def test_bad_ids_and_poses_raise():
+    with pytest.raises(ValueError, match="sensor ids"):
+        robot.sensor_angle([16])
+    with pytest.raises(ValueError, match="poses"):
+        robot.fire(np.zeros((3, 2)))
+    with pytest.raises(ValueError):
+        robot.WallFollowParams(distance=-1)
+
+
+def test_wall_following_in_a_square_room_turns_at_distance():
+    # an ideal sensor in a 3 m square room: range to the wall along each axis
+    def sense(i, pose):
+        out = []
+        for a in (-np.pi / 8, 0.0, np.pi / 8):
+            x0 = pose[:2] + robot.RING_RADIUS * np.array([np.cos(pose[2] + a), np.sin(pose[2] + a)])
+            d = np.array([np.cos(pose[2] + a), np.sin(pose[2] + a)])
+            t = [((3.0 if d[k] > 0 else 0.0) - x0[k]) / d[k] for k in (0, 1) if abs(d[k]) > 1e-9]
+            out.append(min(t) if a == 0.0 else 6.0)
+        return out
+
+    p = robot.wall_following(sense, (1.0, 0.75, 0.0))
+    turns = np.sum(np.diff(p[:, 2]) > 0)
+    assert turns == 4 * robot.WallFollowParams().turn_steps
+    # the turn starts once the wall is closer than 0.75 m, confirmed on 2 poses 5 cm apart
+    assert 3.0 - 0.75 <= p[:, 0].max() + 1e-9 <= 3.0 - 0.75 + 0.1 + 2e-9

@@ -1,0 +1,157 @@
+import numpy as np
+import pytest
+
+from tofmap import beam, sonar
+from tofmap.scene import Scene
+
+# noiseless, deterministic physics: no timing noise, no late detection, no random events
+EXACT = sonar.SonarParams(timing_noise=0.0, rise_time=0.0, crosstalk_rate=0.0, error_rate=0.0)
+RNG = lambda: np.random.default_rng(0)  # noqa: E731
+
+
+def seg(a, b, material="painted_wall"):
+    return {"kind": "segment", "a": a, "b": b, "material": material}
+
+
+def fire(spec, xy, los, params=EXACT, neighbours=None):
+    sc = Scene.from_spec(spec)
+    return sonar.simulate(sc, np.atleast_2d(xy), np.atleast_1d(los), RNG(), params, neighbours)
+
+
+def test_plane_normal_incidence_gives_perpendicular_distance():
+    r = fire([seg((-2, 1.3), (2, 1.3))], (0.1, 0.0), np.pi / 2)
+    assert r.echo[0] and r.provenance[0] == "specular"
+    assert r.range[0] == pytest.approx(1.3, abs=2e-4)
+
+
+def test_plane_tilted_within_beam_still_gives_perpendicular_distance():
+    # the echo comes from the foot of the perpendicular, not from the LOS point
+    r = fire([seg((-2, 1.0), (2, 1.0))], (0, 0), np.pi / 2 + np.radians(6))
+    assert r.range[0] == pytest.approx(1.0, abs=2e-4)
+    assert r.los_points[0, 1] < 1.0
+
+
+def test_plane_tilted_beyond_beam_gives_no_echo():
+    r = fire([seg((-2, 1.0), (2, 1.0))], (0, 0), np.pi / 2 + np.radians(15))
+    assert not r.echo[0] and r.provenance[0] == "none"
+    assert r.range[0] == EXACT.r_max
+
+
+def test_rough_shade_answers_beyond_beam():
+    r = fire([seg((-3, 1.0), (3, 1.0), "window_shade")], (0, 0), np.pi / 2 + np.radians(15))
+    assert r.echo[0] and r.range[0] > 1.0
+
+
+def test_corner_answers_at_vertex_distance():
+    spec = [seg((0, 1), (-1, 0)), seg((0, 1), (1, 0))]
+    for rot in (0.0, 4.0):
+        r = fire(spec, (0, -0.5), np.pi / 2 + np.radians(rot))
+        assert r.provenance[0] == "corner"
+        assert r.range[0] == pytest.approx(1.5, abs=2e-3)
+
+
+def test_cylinder_answers_at_distance_minus_radius():
+    p, c, R = np.array([0.3, -0.2]), np.array([1.0, 0.9]), 0.15
+    los = np.arctan2(*(c - p)[::-1]) + np.radians(3)
+    r = fire([{"kind": "circle", "centre": c, "radius": R, "material": "painted_wall"}], p, los)
+    assert r.range[0] == pytest.approx(np.linalg.norm(p - c) - R, abs=2e-4)
+
+
+def test_cylinder_weaker_than_plane():
+    cyl = fire([{"kind": "circle", "centre": (0, 1.15), "radius": 0.15, "material": "painted_wall"}],
+               (0, 0), np.pi / 2)
+    pl = fire([seg((-2, 1.0), (2, 1.0))], (0, 0), np.pi / 2)
+    ratio = cyl.extra.amplitude[0] / pl.extra.amplitude[0]
+    assert ratio == pytest.approx(np.sqrt(0.15 / 1.15), rel=0.05)
+
+
+def test_edge_answers_at_its_distance():
+    # a wall seen edge-on: no face turned to the sensor, only the end diffracts
+    r = fire([seg((0.0, 0.8), (0.0, 2.0))], (0.02, 0.0), np.pi / 2)
+    assert r.provenance[0] == "edge"
+    assert r.range[0] == pytest.approx(np.hypot(0.02, 0.8), abs=2e-4)
+
+
+def test_multipath_range_exceeds_direct_one():
+    # a 45 deg mirror at 1 m folds the beam onto a wall 1.5 m further: order-3 echo
+    spec = [seg((0.5, -0.5), (1.5, 0.5)), seg((-1, 1.5), (3, 1.5))]
+    r = fire(spec, (0, 0), 0.0)
+    assert r.provenance[0] == "multipath"
+    assert r.range[0] == pytest.approx(2.5, abs=2e-4)
+    assert r.range[0] > 1.0          # the distance to the mirror along the line of sight
+
+
+def test_crosstalk_range_is_half_the_bistatic_path():
+    # i at x=0 faces a wall whose end stops short of j's perpendicular; j only hears i
+    spec = [seg((-0.3, 1.0), (0.12, 1.0))]
+    xy = np.array([[0.2, 0.0], [0.0, 0.0]])
+    p = sonar.SonarParams(timing_noise=0, rise_time=0, error_rate=0, crosstalk_rate=1.0, edge_gain=0.0)
+    r = fire(spec, xy, [np.pi / 2, np.pi / 2], p, neighbours=[[1, -1], [0, -1]])
+    assert r.provenance[0] == "crosstalk"
+    assert r.range[0] == pytest.approx(np.hypot(0.2, 2.0) / 2, abs=2e-4)
+
+
+def test_blocked_return_path_gives_no_echo():
+    # a cylinder between the sensor and the wall hides the wall's foot of perpendicular
+    spec = [seg((-2, 2.0), (2, 2.0)), {"kind": "circle", "centre": (0.0, 1.0), "radius": 0.5,
+                                        "material": "painted_wall"}]
+    r = fire(spec, (0, 0), np.pi / 2)
+    assert r.range[0] == pytest.approx(0.5, abs=2e-4)   # the cylinder, not the wall
+
+
+def test_late_detection_of_weak_echoes():
+    p = sonar.SonarParams(timing_noise=0.0, crosstalk_rate=0, error_rate=0)
+    strong = fire([seg((-2, 1.0), (2, 1.0))], (0, 0), np.pi / 2, p)
+    weak = fire([seg((-2, 1.0), (2, 1.0))], (0, 0), np.pi / 2 + np.radians(9.5), p)
+    assert weak.range[0] - 1.0 > strong.range[0] - 1.0 > 0
+    assert weak.range[0] - 1.0 <= p.c * p.rise_time / 2 + 1e-9
+
+
+def test_blanking_hides_close_echoes():
+    r = fire([seg((-2, 0.1), (2, 0.1))], (0, 0), np.pi / 2)
+    assert not r.echo[0]
+
+
+def test_erroneous_rate_one_gives_noise_readings():
+    p = sonar.SonarParams(error_rate=1.0, crosstalk_rate=0.0)
+    r = fire([], np.zeros((50, 2)), np.zeros(50), p)
+    assert (r.provenance == "erroneous").all() and r.echo.all()
+    assert np.all((r.range >= p.r_min) & (r.range <= p.r_max))
+
+
+def test_simulate_is_deterministic_for_a_seed():
+    sc = Scene.from_spec([seg((-2, 1.0), (2, 1.0))])
+    xy, los = np.zeros((20, 2)), np.linspace(1.3, 1.8, 20)
+    a = sonar.simulate(sc, xy, los, np.random.default_rng(5))
+    b = sonar.simulate(sc, xy, los, np.random.default_rng(5))
+    assert np.array_equal(a.range, b.range) and (a.provenance == b.provenance).all()
+
+
+def test_timing_noise_scale():
+    p = sonar.SonarParams(crosstalk_rate=0, error_rate=0, rise_time=0)
+    r = fire([seg((-2, 1.0), (2, 1.0))], np.zeros((400, 2)), np.full(400, np.pi / 2), p)
+    assert np.std(r.range) == pytest.approx(p.c * p.timing_noise / 2, rel=0.15)
+
+
+@pytest.mark.parametrize("kwargs", [dict(r_min=-0.1), dict(r_max=0.1), dict(r_max=-1.0),
+                                    dict(crosstalk_rate=1.5), dict(error_rate=-0.1),
+                                    dict(n_rays=0), dict(threshold=0.0), dict(max_order=0)])
+def test_bad_sonar_params_raise(kwargs):
+    with pytest.raises(ValueError):
+        sonar.SonarParams(**kwargs)
+
+
+def test_rng_must_be_a_generator():
+    with pytest.raises(ValueError, match="Generator"):
+        sonar.simulate(Scene.from_spec([]), np.zeros((1, 2)), [0.0], 42)
+
+
+def test_echo_paths_lists_the_first_echo_first():
+    df = sonar.echo_paths(Scene.from_spec([seg((-2, 1.0), (2, 1.0))]), (0, 0), np.pi / 2, EXACT)
+    assert df.loc[0, "provenance"] == "specular"
+    assert df.loc[0, "range_m"] == pytest.approx(1.0, abs=1e-4)
+    assert df.loc[0, "vertices"].shape == (3, 2)
+
+
+def test_theta0_used_by_simulator_matches_beam():
+    assert EXACT.theta0 == pytest.approx(beam.THETA0)
