@@ -1,0 +1,159 @@
+"""Method 3 of Barshan (2008): directional processing of the ultrasonic arc map (Barshan 2007).
+
+Section 3 of the paper: each echo has a direction of interest (DOI), ideally the
+perpendicular from the sensor to the reflecting surface, approximated by the line of sight
+(LOS). The method looks for the reflector along the DOI in the ultrasonic arc map (UAM):
+where many arcs agree, a surface is likely.
+
+The window along the DOI and the vote threshold were not found in the sources; this is
+a reconstruction [recon, docs/methods.md section 4]:
+  build the UAM V; for each reading sample V along s + t u, t in [r - delta, r / cos(theta0)
+  + delta]; take the sample of maximum V (ties: nearest to t = r); keep it if V >= tau.
+The window's far end is r / cos(theta0) because a plane tilted by beta <= theta0 that
+returns the range r crosses the LOS at r / cos(beta); delta allows for pixel quantisation
+and range error.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..arcs import PIXEL_SIZE, arc_map, as_readings, check_theta0
+from ..beam import THETA0
+from ..readings import Readings
+from ..validation import positive
+
+#: Default window margin, m [recon]: one pixel for the quantisation of the window's ends
+#: into 1 cm pixels plus about 1 cm of range error (timing noise and the late threshold
+#: crossing of weak echoes), so the true reflector is not cut off at either end.
+DELTA = 0.02
+#: Default vote threshold [recon]: 2 = the reading's own arc plus at least one other arc
+#: agreeing; an isolated arc (crosstalk, an erroneous reading) then leaves no point.
+TAU = 2
+#: Variants: the directional maximum, or directional non-maximum suppression.
+VARIANTS = ("max", "nms")
+
+
+def doi_samples(readings: Readings, theta0: float = THETA0, delta: float = DELTA,
+                step: float = PIXEL_SIZE / 2):
+    """Samples of each reading's window along its direction of interest (the LOS).
+
+    Returns
+    -------
+    reading : (m,) int array, non-decreasing
+        Which reading each sample belongs to.
+    t : (m,) array
+        Distance of the sample from the transducer along the LOS, m, in
+        [max(r - delta, 0), r / cos(theta0) + delta], both ends included.
+    points : (m, 2) array
+        The samples s + t u, m.
+    """
+    theta0 = check_theta0(theta0)
+    delta = float(delta)
+    if not (np.isfinite(delta) and delta >= 0):
+        raise ValueError(f"delta must be a finite number >= 0 (metres), got {delta!r}")
+    step = positive(step, "step")
+    r = readings.range
+    t0 = np.maximum(r - delta, 0.0)
+    t1 = r / np.cos(theta0) + delta
+    k = np.ceil((t1 - t0) / step).astype(np.int64)
+    counts = k + 1
+    reading = np.repeat(np.arange(len(r)), counts)
+    j = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    t = t0[reading] + j * ((t1 - t0) / np.maximum(k, 1))[reading]
+    points = readings.sensor_xy[reading] + t[:, None] * readings.directions[reading]
+    return reading, t, points
+
+
+def _best_in_groups(group, score, tiebreak):
+    """Index of the element with the largest score in each group (ties: smallest tiebreak).
+
+    `group` is non-decreasing (groups are contiguous), so segmented reductions do it in
+    O(n), with no sort: the group's best score, then the smallest tiebreak among the
+    elements that reach it, then the first element that has both.
+    """
+    if len(group) == 0:
+        return np.empty(0, dtype=np.int64)
+    start = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    size = np.diff(np.r_[start, len(group)])
+    top = np.repeat(np.maximum.reduceat(score, start), size)
+    tb = np.where(score == top, tiebreak, np.inf)
+    low = np.repeat(np.minimum.reduceat(tb, start), size)
+    hit = (score == top) & (tb == low)
+    idx = np.flatnonzero(hit)
+    g = group[idx]
+    return idx[np.r_[True, g[1:] != g[:-1]]]
+
+
+def directional(readings: Readings, theta0: float = THETA0, delta: float = DELTA,
+                tau: int = TAU, pixel_size: float = PIXEL_SIZE,
+                variant: str = "max") -> np.ndarray:
+    """Map points of method 3, directional processing, shape (N, 2), metres.
+
+    Paper, Section 3 (after Barshan 2007), with the DOI taken as the line of sight; the
+    window and threshold are a reconstruction (module docstring, docs/methods.md section 4).
+
+    Parameters
+    ----------
+    readings : Readings
+        Sonar readings; those with no echo are skipped (`Readings.echoes`).
+    theta0 : float
+        Half-angle of the arcs, rad; default the Polaroid 6500's 12.2 deg.
+    delta : float
+        Window margin, m; default `DELTA` = 0.02 [recon].
+    tau : int
+        Vote threshold; default `TAU` = 2 [recon].
+    pixel_size : float
+        UAM pixel size, m; default 0.01 (the paper's 1 cm).
+    variant : {"max", "nms"}
+        "max" (default): one point per reading, the directional maximum of its window.
+        "nms": directional non-maximum suppression: every local maximum (plateau) of V
+        along the window, each at its sample nearest t = r; a reading may then give
+        several points (two surfaces at similar range) or none.
+
+    Returns
+    -------
+    (N, 2) array: points on the readings' lines of sight, in input order of the readings.
+    """
+    theta0 = check_theta0(theta0)
+    h = positive(pixel_size, "pixel_size")
+    tau_f = float(tau)
+    if not np.isfinite(tau_f) or tau_f < 0:
+        raise ValueError(f"tau must be a finite vote count >= 0, got {tau!r}")
+    if variant not in VARIANTS:
+        raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+    r = as_readings(readings, "directional")
+    uam = arc_map(r, theta0, h)
+    reading, t, pts = doi_samples(r, theta0, delta, step=h / 2)
+    v = uam.votes_at(pts)
+    dist = np.abs(t - r.range[reading])
+    if variant == "max":
+        best = _best_in_groups(reading, v, dist)
+    else:
+        best = _nms(reading, v, dist)
+    best = best[v[best] >= tau_f]
+    return pts[best]
+
+
+def _nms(reading, v, dist):
+    """Local maxima of v along each reading's window (plateaus: the sample nearest r)."""
+    # Runs of equal votes inside one reading's window.
+    new = np.r_[True, (v[1:] != v[:-1]) | (reading[1:] != reading[:-1])]
+    run = np.cumsum(new) - 1
+    rstart = np.flatnonzero(new)
+    rv = v[rstart]
+    rr = reading[rstart]
+    nrun = len(rstart)
+    # Neighbouring runs' votes; outside the window counts as -1, so window ends can be maxima.
+    left = np.full(nrun, -1)
+    right = np.full(nrun, -1)
+    same_l = np.r_[False, rr[1:] == rr[:-1]]
+    left[same_l] = rv[:-1][same_l[1:]]
+    same_r = np.r_[rr[:-1] == rr[1:], False]
+    right[same_r] = rv[1:][same_r[:-1]]
+    peak = (rv > left) & (rv > right)
+    members = peak[run]
+    idx = np.flatnonzero(members)
+    return idx[_best_in_groups(run[idx], np.zeros(len(idx)), dist[idx])]
+
+
+__all__ = ["DELTA", "TAU", "VARIANTS", "doi_samples", "directional"]

@@ -1,0 +1,44 @@
+"""Method 1 of Barshan (2008), point marking: one map point per echo on its line of sight.
+
+Section 3 of the paper: the simplest reading of a time-of-flight measurement puts the
+reflector on the transducer's line of sight (LOS) at the measured range, s + r (cos phi,
+sin phi), i.e. at the mid-point of the reading's arc. Off-axis reflectors are therefore
+mis-placed sideways by up to r tan(theta0), which spreads a wall along the lines of sight.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..arcs import PIXEL_SIZE, as_readings, check_theta0
+from ..beam import THETA0
+from ..readings import Readings
+from ..validation import positive
+
+
+def point_marking(readings: Readings, theta0: float = THETA0,
+                  pixel_size: float = PIXEL_SIZE) -> np.ndarray:
+    """Map points of method 1 (point marking), shape (N, 2), metres [paper, Section 3].
+
+    Parameters
+    ----------
+    readings : Readings
+        Sonar readings; those with no echo are skipped (`Readings.echoes`).
+    theta0, pixel_size : float
+        Not used by this method (it ignores the beam width and works in metres); accepted
+        and checked so that all three methods can be called with the same arguments.
+
+    Returns
+    -------
+    (N, 2) array: s_k + r_k (cos phi_k, sin phi_k) for every echo k, in input order.
+
+    Raises
+    ------
+    ValueError
+        When there is no reading with an echo.
+    """
+    check_theta0(theta0)
+    positive(pixel_size, "pixel_size")
+    return np.array(as_readings(readings, "point_marking").los_points, dtype=float)
+
+
+__all__ = ["point_marking"]

@@ -1,0 +1,255 @@
+"""Tests of tofmap.arcs: arc geometry, arc-arc intersections, candidate pairs, the arc map."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+from scipy import ndimage
+
+from tofmap import Readings
+from tofmap.arcs import (ArcMap, arc_bounding_boxes, arc_map, arc_points, arc_samples,
+                         candidate_pairs, crossing_angle, intersect_arcs, arc_intersections)
+from tofmap.beam import THETA0
+
+H = 0.01
+
+
+def one(c, r, phi):
+    return np.atleast_2d(c), np.atleast_1d(float(r)), np.atleast_1d(float(phi))
+
+
+def pair(c1, r1, phi1, c2, r2, phi2, theta0=THETA0):
+    return intersect_arcs(*one(c1, r1, phi1), *one(c2, r2, phi2), theta0)
+
+
+def random_readings(n, seed, spread=1.0):
+    rng = np.random.default_rng(seed)
+    return Readings(rng.uniform(-spread, spread, (n, 2)), rng.uniform(-np.pi, np.pi, n),
+                    rng.uniform(0.2, 1.5, n))
+
+
+# -- intersections --------------------------------------------------------------------
+def test_two_arcs_cross_at_known_point():
+    s2 = np.sqrt(2)
+    x = pair((0, 0), s2, np.pi / 4, (2, 0), s2, 3 * np.pi / 4)
+    assert x.valid.tolist() == [[True, False]] or x.valid.tolist() == [[False, True]]
+    k = int(np.flatnonzero(x.valid[0])[0])
+    np.testing.assert_allclose(x.points[0, k], [1.0, 1.0], atol=1e-12)
+    assert x.gamma[0, k] == pytest.approx(np.pi / 2)
+    assert x.alpha_i[0, k] == pytest.approx(0.0, abs=1e-12)
+    assert x.alpha_j[0, k] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_mirror_intersection_outside_both_extents_is_rejected():
+    # The circles also meet at (1, -1), 90 deg away from both lines of sight.
+    x = pair((0, 0), np.sqrt(2), np.pi / 4, (2, 0), np.sqrt(2), 3 * np.pi / 4)
+    assert x.valid.sum() == 1
+    assert x.points[0][x.valid[0]][0][1] > 0
+
+
+def test_externally_tangent_arcs_touch_once():
+    x = pair((0, 0), 1.0, 0.0, (2, 0), 1.0, np.pi)
+    assert x.valid.sum() == 1
+    np.testing.assert_allclose(x.points[0][x.valid[0]][0], [1.0, 0.0], atol=1e-9)
+    assert x.gamma[0, 0] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_internally_tangent_arcs_touch_once():
+    x = pair((0, 0), 2.0, 0.0, (1, 0), 1.0, 0.0)
+    assert x.valid.sum() == 1
+    np.testing.assert_allclose(x.points[0][x.valid[0]][0], [2.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("c2, r2", [((3, 0), 1.0),      # too far apart
+                                    ((0.1, 0), 0.5),    # one inside the other
+                                    ((0, 0), 1.0)])     # concentric
+def test_disjoint_and_concentric_arcs_do_not_meet(c2, r2):
+    x = pair((0, 0), 1.0, 0.0, c2, r2, np.pi)
+    assert not x.valid.any()
+
+
+def test_intersection_outside_one_arcs_extent_is_rejected():
+    # X lies 20 deg off arc 1's line of sight (beyond theta0 = 12.2 deg) but on arc 2's.
+    a = np.deg2rad(20)
+    X = np.array([np.cos(a), np.sin(a)])
+    c2 = X - 0.5 * np.array([np.cos(a + 1.2), np.sin(a + 1.2)])
+    phi2 = a + 1.2
+    x = pair((0, 0), 1.0, 0.0, c2, 0.5, phi2)
+    assert not x.valid.any()
+    wide = pair((0, 0), 1.0, 0.0, c2, 0.5, phi2, theta0=np.deg2rad(25))
+    assert wide.valid.sum() == 1
+    np.testing.assert_allclose(wide.points[0][wide.valid[0]][0], X, atol=1e-12)
+
+
+def test_crossing_angle_law_of_cosines():
+    # Radii 1 and 1, centres sqrt(2) apart: the radii to X are perpendicular.
+    assert crossing_angle(np.sqrt(2), 1.0, 1.0) == pytest.approx(np.pi / 2)
+    # Folded to [0, pi/2]: centres 1.9 apart cross at 2 acos(0.95), folded.
+    g = np.arccos((1 + 1 - 1.9 ** 2) / 2)
+    assert crossing_angle(1.9, 1.0, 1.0) == pytest.approx(min(g, np.pi - g))
+
+
+@settings(deadline=None, max_examples=50)
+@given(st.integers(0, 10_000))
+def test_valid_points_lie_on_both_arcs(seed):
+    rng = np.random.default_rng(seed)
+    m = 200
+    c1, c2 = rng.uniform(-1, 1, (m, 2)), rng.uniform(-1, 1, (m, 2))
+    r1, r2 = rng.uniform(0.1, 2, m), rng.uniform(0.1, 2, m)
+    p1, p2 = rng.uniform(-np.pi, np.pi, m), rng.uniform(-np.pi, np.pi, m)
+    t0 = np.deg2rad(40)
+    x = intersect_arcs(c1, r1, p1, c2, r2, p2, t0)
+    k, c = np.nonzero(x.valid)
+    X = x.points[k, c]
+    np.testing.assert_allclose(np.hypot(*(X - c1[k]).T), r1[k], rtol=1e-7)
+    np.testing.assert_allclose(np.hypot(*(X - c2[k]).T), r2[k], rtol=1e-7)
+    assert np.all(np.abs(x.alpha_i[k, c]) <= t0 + 1e-9)
+    assert np.all(np.abs(x.alpha_j[k, c]) <= t0 + 1e-9)
+    # The crossing angle from the dot product of the radii agrees with the law of cosines.
+    cosg = np.einsum("kd,kd->k", X - c1[k], X - c2[k]) / (r1[k] * r2[k])
+    g = np.arccos(np.clip(cosg, -1, 1))
+    np.testing.assert_allclose(x.gamma[k, c], np.minimum(g, np.pi - g), atol=1e-6)
+
+
+# -- candidate pairs ------------------------------------------------------------------
+def test_candidate_pairs_equal_brute_force_box_overlaps():
+    r = random_readings(150, seed=1)
+    got = candidate_pairs(r.sensor_xy, r.range, r.los)
+    box = arc_bounding_boxes(r.sensor_xy, r.range, r.los)
+    i, j = np.triu_indices(len(r), 1)
+    over = ((np.maximum(box[i, 0], box[j, 0]) <= np.minimum(box[i, 2], box[j, 2]))
+            & (np.maximum(box[i, 1], box[j, 1]) <= np.minimum(box[i, 3], box[j, 3])))
+    want = {(a, b) for a, b in zip(i[over], j[over])}
+    assert {tuple(p) for p in got.tolist()} == want
+    assert len(got) == len(want)  # each pair once
+
+
+def test_candidate_pairs_miss_no_intersection():
+    r = random_readings(120, seed=2, spread=0.7)
+    i, j = np.triu_indices(len(r), 1)
+    s, rr, phi = r.sensor_xy, r.range, r.los
+    brute = intersect_arcs(s[i], rr[i], phi[i], s[j], rr[j], phi[j], THETA0, i=i, j=j)
+    meeting = {(a, b) for a, b in zip(brute.i[brute.valid.any(1)], brute.j[brute.valid.any(1)])}
+    assert meeting  # the test is not vacuous
+    got = {tuple(p) for p in candidate_pairs(s, rr, phi).tolist()}
+    assert meeting <= got
+    pruned = arc_intersections(r)
+    assert pruned.valid.sum() == brute.valid.sum()
+
+
+def test_bounding_box_contains_dense_samples_and_touches_them():
+    r = random_readings(40, seed=3)
+    box = arc_bounding_boxes(r.sensor_xy, r.range, r.los)
+    pts = arc_points(r, n=2001)
+    lo, hi = pts.min(axis=1), pts.max(axis=1)
+    np.testing.assert_allclose(lo, box[:, :2], atol=1e-6)
+    np.testing.assert_allclose(hi, box[:, 2:], atol=1e-6)
+
+
+# -- arc samples and the arc map ------------------------------------------------------
+def test_arc_samples_spacing_and_end_points():
+    r = random_readings(30, seed=4)
+    arc, alpha, pts = arc_samples(r.sensor_xy, r.range, r.los, THETA0, spacing=H)
+    for k in range(len(r)):
+        a = alpha[arc == k]
+        assert a[0] == pytest.approx(-THETA0) and a[-1] == pytest.approx(THETA0)
+        assert np.all(np.diff(a) * r.range[k] <= H * (1 + 1e-9))
+
+
+def test_single_arc_map_is_connected_and_votes_once():
+    r = Readings([[0.013, -0.007]], [0.3], [1.234])
+    uam = arc_map(r)
+    assert np.all(uam.votes == 1)
+    lab, n = ndimage.label(uam.dense() > 0, structure=np.ones((3, 3)))
+    assert n == 1  # no gaps (8-connected)
+    # Every voted pixel is crossed by the arc: its centre is within half a diagonal of it.
+    c = uam.centres()
+    d = np.abs(np.hypot(*(c - r.sensor_xy[0]).T) - r.range[0])
+    assert d.max() <= H / np.sqrt(2) + 1e-12
+
+
+def brute_force_votes(readings, h=H):
+    """Per-arc distinct pixels by np.unique over a fine sampling (four per pixel)."""
+    arc, _, pts = arc_samples(readings.sensor_xy, readings.range, readings.los, THETA0, h / 4)
+    pix = np.floor(pts / h).astype(np.int64)
+    uniq = np.unique(np.column_stack([arc, pix]), axis=0)
+    p, v = np.unique(uniq[:, 1:], axis=0, return_counts=True)
+    return p, v
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.integers(0, 10_000))
+def test_arc_map_counts_each_arc_at_most_once_per_pixel(seed):
+    rng = np.random.default_rng(seed)
+    n = 20
+    # Lines of sight along the axes make the arcs nearly tangent to pixel edges at their
+    # apex, where an arc leaves a pixel and comes back: the case the de-duplication handles.
+    los = rng.choice([0, np.pi / 2, np.pi, -np.pi / 2], n) + rng.normal(0, 0.02, n)
+    r = Readings(rng.uniform(-0.3, 0.3, (n, 2)), los, rng.uniform(0.005, 2.0, n))
+    uam = arc_map(r)
+    # Exact twin: np.unique over (arc, pixel) of the same samples the map uses.
+    arc, _, pts = arc_samples(r.sensor_xy, r.range, r.los, THETA0, H)
+    pix = np.floor(pts / H).astype(np.int64)
+    uniq = np.unique(np.column_stack([arc, pix]), axis=0)
+    p, v = np.unique(uniq[:, 1:], axis=0, return_counts=True)
+    np.testing.assert_array_equal(uam.pixels, p)
+    np.testing.assert_array_equal(uam.votes, v)
+    assert uam.votes.max() <= n
+
+
+def test_arc_map_is_within_one_pixel_of_a_finer_sampling():
+    r = random_readings(50, seed=5)
+    uam = arc_map(r)
+    p, v = brute_force_votes(r)
+    # The map is an 8-connected raster: every pixel a four-times finer sampling touches is
+    # a voted pixel or the 8-neighbour of one (pixels whose corner an arc clips), never farther.
+    a, b = set(map(tuple, uam.pixels.tolist())), set(map(tuple, p.tolist()))
+    near = {(x + dx, y + dy) for x, y in a for dx in (-1, 0, 1) for dy in (-1, 0, 1)}
+    assert b <= near
+    assert len(a - b) <= 0.01 * len(a)
+
+
+def test_votes_at_lookup_and_dense_agree():
+    r = random_readings(30, seed=6)
+    uam = arc_map(r)
+    dense = uam.dense()
+    ox, oy = uam.origin
+    np.testing.assert_array_equal(uam.votes_at_pixels(uam.pixels), uam.votes)
+    np.testing.assert_array_equal(uam.votes_at(uam.centres()), uam.votes)
+    np.testing.assert_array_equal(dense[uam.pixels[:, 0] - ox, uam.pixels[:, 1] - oy], uam.votes)
+    assert dense.sum() == uam.votes.sum()
+    far = np.array([[100.0, 100.0], [-50.0, 3.0]])
+    np.testing.assert_array_equal(uam.votes_at(far), [0, 0])
+    xmin, xmax, ymin, ymax = uam.extent()
+    assert (xmax - xmin, ymax - ymin) == pytest.approx((dense.shape[0] * H, dense.shape[1] * H))
+
+
+def test_arc_map_votes_add_over_readings():
+    a, b = random_readings(10, seed=7), random_readings(10, seed=8)
+    both = arc_map(Readings.concat([a, b]))
+    ua, ub = arc_map(a), arc_map(b)
+    np.testing.assert_array_equal(both.votes_at_pixels(both.pixels),
+                                  ua.votes_at_pixels(both.pixels) + ub.votes_at_pixels(both.pixels))
+
+
+def test_arc_map_skips_readings_without_echo():
+    r = random_readings(10, seed=9)
+    echo = np.arange(10) % 2 == 0
+    masked = Readings(r.sensor_xy, r.los, r.range, echo=echo)
+    assert arc_map(masked).n_arcs == 5
+    np.testing.assert_array_equal(arc_map(masked).votes, arc_map(r[echo]).votes)
+
+
+@pytest.mark.parametrize("kwargs, message", [({"theta0": 12.2}, "theta0"),
+                                             ({"theta0": -0.1}, "theta0"),
+                                             ({"pixel_size": 0.0}, "pixel_size")])
+def test_arc_map_rejects_bad_parameters(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        arc_map(random_readings(3, seed=0), **kwargs)
+
+
+def test_arc_map_rejects_empty_and_echo_free_input():
+    with pytest.raises(ValueError, match="empty"):
+        arc_map(Readings(np.zeros((0, 2)), [], []))
+    with pytest.raises(ValueError, match="no echoes"):
+        arc_map(Readings([[0, 0]], [0], [3.0], echo=[False]))
+    with pytest.raises(ValueError, match="Readings"):
+        arc_map(np.zeros((3, 4)))
