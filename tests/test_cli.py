@@ -1,0 +1,225 @@
+"""The `tofmap` command (tofmap.cli): a few real subprocess runs, the many bad inputs in-process."""
+import importlib.util
+import json
+import subprocess
+import sys
+import types
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tofmap import cli, io, metrics, sonarlog
+from tofmap.grid import pixelize
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "tofmap", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+@pytest.fixture
+def maps(tmp_path):
+    rng = np.random.default_rng(3)
+    A = rng.uniform(0, 1, (120, 3))
+    B = A + rng.normal(0, 0.01, A.shape)
+    io.write_ply(tmp_path / "a.ply", A)
+    io.write_ply(tmp_path / "b.ply", B[:90], binary=False)
+    return tmp_path, A, B[:90]
+
+
+def small_log(tmp_path):
+    """Five transducers facing a wall at y = 1 while the robot drives along x."""
+    t = np.arange(12.0)
+    poses = pd.DataFrame({"t": t, "x": -0.3 + 0.05 * t, "y": 0 * t, "theta": np.full_like(t, np.pi / 2)})
+    ang = np.deg2rad([-45, -22.5, 0, 22.5, 45])
+    mountings = pd.DataFrame({"sensor_id": range(5), "x": 0.2 * np.cos(ang), "y": 0.2 * np.sin(ang),
+                              "angle": ang})
+    rows = [(ti + 0.01 * k, k, 1 - 0.2 * np.cos(a) if k == 2 else 6.5) for ti in t for k, a in enumerate(ang)]
+    ranges = pd.DataFrame(rows, columns=["t", "sensor_id", "range"])
+    return sonarlog.write_log(tmp_path / "run.yaml", poses, mountings, ranges, max_range=6.5)
+
+
+# -- subprocess runs on good files -----------------------------------------------------
+def test_compare_json_equals_metrics_compare(maps):
+    folder, A, B = maps
+    out = run("compare", "a.ply", "b.ply", "--tau", "0.01", "0.02", "--format", "json", cwd=folder)
+    assert out.returncode == 0 and out.stderr == ""
+    rec = json.loads(out.stdout)
+    e = metrics.compare(A, B)
+    for key, value in e.as_dict().items():
+        assert rec[key] == value, key
+    assert rec["modified_hausdorff"] == metrics.modified_hausdorff(A, B)
+    assert [fs["tau"] for fs in rec["f_score"]] == [0.01, 0.02]
+    assert rec["f_score"][1]["f"] == metrics.f_score(A, B, 0.02).f
+    assert (rec["points_a"], rec["points_b"]) == (120, 90)
+
+
+def test_compare_in_pixels_of_two_ros_maps(tmp_path):
+    rng = np.random.default_rng(4)
+    A, B = rng.uniform(0, 2, (60, 2)), rng.uniform(0, 2, (50, 2))
+    io.write_ros_map(tmp_path / "a.yaml", A, resolution=0.05)
+    io.write_ros_map(tmp_path / "b.yaml", B, resolution=0.05)
+    out = run("compare", tmp_path / "a.yaml", tmp_path / "b.yaml", "--pixel", "0.05", "--format", "json")
+    assert out.returncode == 0, out.stderr
+    rec = json.loads(out.stdout)
+    PA, PB = pixelize(io.read_map(tmp_path / "a.yaml"), 0.05), pixelize(io.read_map(tmp_path / "b.yaml"), 0.05)
+    e = metrics.compare(PA, PB)
+    assert rec["units"] == "pixels" and rec["e_mean"] == e.e_mean and rec["hausdorff"] == e.hausdorff
+    assert rec["n_p"] == len(PA)
+
+
+def test_map_command_writes_the_method_map(tmp_path):
+    log = small_log(tmp_path)
+    out = run("map", log, "--method", "point_marking", "--out", tmp_path / "pm.csv")
+    assert out.returncode == 0, out.stderr
+    from tofmap.methods import point_marking
+
+    expected = point_marking(sonarlog.load_readings(log))
+    assert np.array_equal(io.read_map(tmp_path / "pm.csv"), expected)
+    np.testing.assert_allclose(expected[:, 1], 1.0, atol=1e-12)   # the wall
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["compare", "a.ply", "missing.csv"], "missing.csv: no such file"),
+    (["compare", "a.ply", "b.ply", "--pixel", "-1"], "--pixel"),
+])
+def test_bad_input_subprocess_exits_2_with_one_stderr_line(maps, args, needle):
+    folder = maps[0]
+    out = run(*args, cwd=folder)
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.count("\n") == 1 and out.stderr.startswith("tofmap: error: ")
+    assert needle in out.stderr and "Traceback" not in out.stderr
+
+
+# -- in-process: formats and options -------------------------------------------------
+def test_table_and_csv_outputs_hold_every_criterion(maps, capsys):
+    folder, A, B = maps
+    e = metrics.compare(A, B)
+    assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--tau", "0.02"]) == 0
+    table = capsys.readouterr().out
+    for name in ("minimin D", "E_mean", "E_median", "h(A,B)", "h(B,A)", "H ", "modified Hausdorff",
+                 "F-score (tau 0.02)"):
+        assert name in table
+    assert f"{e.e_mean:.6g}" in table
+    assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--format", "csv"]) == 0
+    header, row = capsys.readouterr().out.strip().split("\n")
+    rec = dict(zip(header.split(","), row.split(",")))
+    assert float(rec["e_mean"]) == e.e_mean and float(rec["h_qp"]) == e.h_qp
+
+
+def test_plot_writes_a_png(maps, capsys):
+    pytest.importorskip("tofmap.plots.maps")
+    folder = maps[0]
+    assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--dims", "2",
+                     "--plot", str(folder / "cmp.png")]) == 0
+    assert (folder / "cmp.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in folder.iterdir()) == ["a.ply", "b.ply", "cmp.png"]
+
+
+def test_map_to_stdout_and_param_reach_the_method(tmp_path, capsys):
+    log = small_log(tmp_path)
+    assert cli.main(["map", str(log), "--method", "directional", "--param", "tau=1"]) == 0
+    got = pd.read_csv(__import__("io").StringIO(capsys.readouterr().out)).to_numpy()
+    from tofmap.methods import directional
+
+    assert np.array_equal(got, directional(sonarlog.load_readings(log), tau=1))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("tofmap.align") is not None, reason="tofmap.align exists")
+def test_align_without_the_align_module_exits_2(maps, capsys):
+    folder = maps[0]
+    assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--align"]) == 2
+    assert capsys.readouterr().err == "tofmap: error: --align: alignment is not available yet\n"
+
+
+@pytest.mark.skipif(importlib.util.find_spec("tofmap.align") is None, reason="tofmap.align not written yet")
+def test_align_recovers_a_shifted_copy(tmp_path, capsys):
+    A = np.random.default_rng(5).uniform(0, 1, (200, 2))
+    io.write_map(tmp_path / "a.csv", A + [0.02, -0.01])
+    io.write_map(tmp_path / "b.csv", A)
+    assert cli.main(["compare", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "--align",
+                     "--format", "json"]) == 0
+    assert json.loads(capsys.readouterr().out)["e_mean"] < 1e-3
+
+
+def test_reproduce_calls_experiments_write_all(tmp_path, monkeypatch, capsys):
+    calls = []
+    fake = types.ModuleType("tofmap.experiments")
+    fake.write_all = lambda directory: calls.append(directory) or []
+    monkeypatch.setitem(sys.modules, "tofmap.experiments", fake)
+    assert cli.main(["reproduce", "--out", str(tmp_path / "data")]) == 0
+    assert calls == [tmp_path / "data"] and (tmp_path / "data").is_dir()
+
+
+def test_help_of_every_command_has_an_example(capsys):
+    for cmd in ("compare", "map", "bag2log", "reproduce"):
+        assert cli.main([cmd, "--help"]) == 0
+        assert "example" in capsys.readouterr().out
+
+
+# -- in-process: every bad input -------------------------------------------------------
+BAD_FILES = {
+    "empty.csv": "",
+    "one.csv": "1\n2\n3\n",
+    "four.csv": "1,2,3,4\n5,6,7,8\n",
+    "text.csv": "x,y\n1,2\n3,four\n",
+    "nan.csv": "1,2\nnan,2\n",
+    "inf.csv": "1,2\n3,-inf\n",
+    "three.csv": "1,2,3\n4,5,6\n",
+}
+
+
+@pytest.fixture
+def bad_folder(tmp_path):
+    io.write_map(tmp_path / "good.csv", np.array([[0.0, 0.0], [1.0, 1.0]]))
+    for name, text in BAD_FILES.items():
+        (tmp_path / name).write_text(text)
+    return tmp_path
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["compare", "missing.csv", "good.csv"], "missing.csv: no such file"),
+    (["compare", "empty.csv", "good.csv"], "empty.csv: the file is empty"),
+    (["compare", "one.csv", "good.csv"], "one.csv: expected 2 or 3 columns (x, y[, z]), got 1"),
+    (["compare", "good.csv", "four.csv"], "four.csv: expected 2 or 3 columns (x, y[, z]), got 4"),
+    (["compare", "text.csv", "good.csv"], "text.csv: line 3, column 2 holds the non-numeric value 'four'"),
+    (["compare", "nan.csv", "good.csv"], "nan.csv: 1 point(s) have NaN or infinite"),
+    (["compare", "inf.csv", "good.csv"], "inf.csv: 1 point(s) have NaN or infinite"),
+    (["compare", "good.csv", "three.csv"], "good.csv is 2-D but three.csv is 3-D"),
+    (["compare", "good.csv", "good.las"], "good.las: cannot tell the map format"),
+    (["compare", "good.csv", "good.csv", "--read-as", "las"], "unknown map format 'las'"),
+    (["compare", "good.csv", "good.csv", "--format", "xml"], "invalid choice: 'xml'"),
+    (["compare", "good.csv", "good.csv", "--pixel", "0"], "--pixel: must be a finite number > 0"),
+    (["compare", "good.csv", "good.csv", "--pixel", "nan"], "--pixel: must be a finite number > 0"),
+    (["compare", "good.csv", "good.csv", "--pixel", "big"], "--pixel: expected a number, got 'big'"),
+    (["compare", "good.csv", "good.csv", "--tau", "0.1", "-2"], "--tau: must be a finite number > 0"),
+    (["compare", "good.csv", "good.csv", "--plot", "fig.svg"], "--plot: fig.svg: the figure is written as PNG"),
+    (["compare", "good.csv", "good.csv", "--plot", "nowhere/fig.png"], "the folder nowhere does not exist"),
+    (["map", "good.csv", "--method", "kalman"], "invalid choice: 'kalman'"),
+    (["map", "missing.csv", "--method", "atm"], "missing.csv: no such file"),
+    (["map", "good.csv", "--method", "atm"], "good.csv: missing column(s)"),
+    (["compare"], "the following arguments are required"),
+])
+def test_bad_input_gives_one_error_line_and_exit_2(bad_folder, monkeypatch, capsys, args, needle):
+    monkeypatch.chdir(bad_folder)
+    before = sorted(p.name for p in bad_folder.iterdir())
+    assert cli.main(args) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith("tofmap: error: ") and captured.err.count("\n") == 1
+    assert needle in captured.err
+    assert sorted(p.name for p in bad_folder.iterdir()) == before     # nothing written
+
+
+def test_failed_map_run_leaves_an_existing_out_file(tmp_path, capsys):
+    log = small_log(tmp_path)
+    (tmp_path / "keep.csv").write_text("x,y\n0,0\n")
+    assert cli.main(["map", str(log), "--method", "atm", "--param", "bogus=1",
+                     "--out", str(tmp_path / "keep.csv")]) == 2
+    assert "atm has no parameter bogus" in capsys.readouterr().err
+    assert (tmp_path / "keep.csv").read_text() == "x,y\n0,0\n"
+    assert cli.main(["map", str(log), "--method", "atm", "--param", "theta0=-1",
+                     "--out", str(tmp_path / "keep.csv")]) == 2
+    assert capsys.readouterr().err.startswith(f"tofmap: error: {log}: atm: ")
+    assert (tmp_path / "keep.csv").read_text() == "x,y\n0,0\n"
