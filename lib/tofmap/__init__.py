@@ -19,7 +19,7 @@ __version__ = "0.1.0"
 
 _SUBMODULES = {"metrics", "grid", "plots", "paths", "validation", "readings", "beam", "scene",
                "sonar", "laser", "robot", "experiments", "arcs", "methods", "align", "io",
-               "sonarlog", "fitting", "studies", "cli", "views", "evaluation"}
+               "sonarlog", "fitting", "studies", "cli", "views", "evaluation", "results"}
 
 
 def __getattr__(name):

@@ -1,0 +1,218 @@
+"""Section 4 of Barshan (2008) end to end: each experiment's readings mapped by the three
+methods, scored against the laser in 1 cm pixels, tabulated beside the paper's Tables 1-3,
+and the paper's conclusions checked.
+
+P is the ultrasonic map and Q the laser map (experiment 2: the 9th-order polynomial fitted to
+the laser points, as in the paper). Both are cropped to the region both sensors viewed before
+they are compared (Section 5: "the same sectoral scan"):
+
+- P keeps the points that lie inside the laser's field of view from at least one pose, as an
+  angular sector (unbounded in range). Points *behind* a surface the laser saw stay: they lie
+  in its sectoral scan, and they are exactly the multipath outliers the paper's h(P, Q) counts.
+- Q keeps the points inside the beam (+-theta0 about the line of sight, out to the sonar's
+  maximum range) of at least one sonar firing, whether or not that firing heard an echo: the
+  sonar looked there.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .evaluation import Evaluation, View, evaluate_map
+from .experiments import Dataset
+from .methods import METHODS
+from .paths import data_dir
+
+PIXEL_SIZE = 0.01
+#: Table columns, as in figures/results.csv and data/paper_tables.csv.
+RESULT_COLUMNS = ["experiment", "method", "e_mean", "e_median", "h_pq", "h_qp", "hausdorff",
+                  "minimin", "n_p", "n_q"]
+METHOD_LABELS = {1: "method 1 (point marking)", 2: "method 2 (ATM)",
+                 3: "method 3 (directional)"}
+
+
+def sonar_view(dataset: Dataset) -> View:
+    """Every firing's beam: apex at the transducer, +-theta0 about the LOS, out to r_max."""
+    r = dataset.readings
+    meta = dataset.meta
+    return View(r.sensor_xy, r.los, meta["theta0_rad"], meta["sonar"]["r_max"])
+
+
+def laser_view(dataset: Dataset) -> View:
+    """The laser's field of view from every pose, as angular sectors."""
+    poses = dataset.poses
+    half = np.radians(dataset.meta["laser"]["fov_deg"]) / 2
+    return View(poses[:, :2], poses[:, 2], half)
+
+
+def reference_points(dataset: Dataset) -> np.ndarray:
+    """The paper's Q: the laser points, or for experiment 2 the polynomial fitted to them."""
+    return dataset.laser if dataset.reference is None else dataset.reference
+
+
+@dataclass(frozen=True, eq=False)
+class ExperimentResult:
+    """The three maps of one experiment and their evaluations against the reference."""
+
+    dataset: Dataset
+    maps: dict            # method number -> map points in metres, before cropping
+    evaluations: dict     # method number -> Evaluation (cropped pixel maps and MapErrors)
+
+    @property
+    def experiment(self) -> int:
+        return self.dataset.experiment
+
+    def table(self) -> pd.DataFrame:
+        """One row per method with every criterion, in pixels."""
+        rows = [ev.row(experiment=self.experiment, method=m) for m, ev in self.evaluations.items()]
+        return pd.DataFrame(rows)[RESULT_COLUMNS]
+
+
+def run_experiment(dataset: Dataset, methods=(1, 2, 3), pixel_size: float = PIXEL_SIZE,
+                   params: dict | None = None) -> ExperimentResult:
+    """Map the dataset's readings with each method and score each map against the reference.
+
+    `params` may give keyword arguments per method number, e.g. {2: {"gamma_min": ...}};
+    the defaults are the methods' documented ones.
+    """
+    params = params or {}
+    p_view, q_view = sonar_view(dataset), laser_view(dataset)
+    Q = reference_points(dataset)
+    maps, evaluations = {}, {}
+    for m in methods:
+        maps[m] = METHODS[m](dataset.readings, **params.get(m, {}))
+        evaluations[m] = evaluate_map(maps[m], Q, pixel_size, p_view=p_view, q_view=q_view)
+    return ExperimentResult(dataset, maps, evaluations)
+
+
+def results_table(results) -> pd.DataFrame:
+    """Every (experiment, method) row of several ExperimentResults, sorted."""
+    df = pd.concat([r.table() for r in results], ignore_index=True)
+    return df.sort_values(["experiment", "method"], ignore_index=True)
+
+
+def write_results(df: pd.DataFrame, path) -> None:
+    """Write the results table as CSV with 6 decimals (stable text for diffs)."""
+    df[RESULT_COLUMNS].to_csv(path, index=False, float_format="%.6f", lineterminator="\n")
+
+
+def paper_tables(path=None) -> pd.DataFrame:
+    """Tables 1-3 of the paper, in the columns of `RESULT_COLUMNS` (minimin and counts empty)."""
+    return pd.read_csv(data_dir() / "paper_tables.csv" if path is None else path)
+
+
+def side_by_side(ours: pd.DataFrame, paper: pd.DataFrame, criterion: str) -> pd.DataFrame:
+    """One criterion as the paper tabulates it (methods x experiments), ours beside theirs."""
+    cols = {}
+    for exp in (1, 2, 3):
+        for name, df in (("ours", ours), ("paper", paper)):
+            sel = df[df.experiment == exp].set_index("method")[criterion]
+            cols[(f"experiment {exp}", name)] = sel
+    out = pd.DataFrame(cols)
+    out.index = [f"method {m}" for m in out.index]
+    out.columns = pd.MultiIndex.from_tuples(out.columns)
+    return out
+
+
+#: "Much larger" / "far below" in the paper's conclusions, made a number: a factor of 3.
+#: The paper's own smallest H / E_mean ratio is 4.04 (experiment 1, method 2).
+FACTOR = 3.0
+
+
+def _cell(df, exp, m, col):
+    return float(df[(df.experiment == exp) & (df.method == m)][col].iloc[0])
+
+
+def conclusions(df: pd.DataFrame) -> pd.DataFrame:
+    """The paper's conclusions C1-C6 checked on a results table; one row each with whether it
+    holds and the numbers behind it."""
+    rows = []
+
+    def add(key, claim, holds, evidence):
+        rows.append({"conclusion": key, "claim": claim, "holds": bool(holds), "evidence": evidence})
+
+    def lowest(exp, col):
+        vals = {m: _cell(df, exp, m, col) for m in (1, 2, 3)}
+        return min(vals, key=vals.get), vals
+
+    for key, col, name in (("C1", "e_mean", "E_mean"), ("C2", "hausdorff", "H")):
+        parts, ok = [], True
+        for exp in (2, 3):
+            best, vals = lowest(exp, col)
+            ok &= best == 3
+            parts.append(f"exp {exp}: " + ", ".join(f"m{m} {v:.2f}" for m, v in vals.items()))
+        add(key, f"method 3 has the lowest {name} in experiments 2 and 3", ok, "; ".join(parts))
+
+    parts, ok = [], True
+    for exp in (2, 3):
+        for m in (1, 2):
+            hpq, hqp = _cell(df, exp, m, "h_pq"), _cell(df, exp, m, "h_qp")
+            ok &= hpq > hqp
+            parts.append(f"e{exp} m{m}: {hpq:.2f} vs {hqp:.2f}")
+    add("C3", "h(P,Q) > h(Q,P) for methods 1 and 2 in experiments 2 and 3", ok, "; ".join(parts))
+
+    ratio = df["hausdorff"] / df["e_mean"]
+    add("C4", f"H is much larger (>= {FACTOR:g} x) than E_mean everywhere",
+        (ratio >= FACTOR).all(), f"H / E_mean from {ratio.min():.2f} to {ratio.max():.2f}")
+
+    below = int((df["e_median"] < df["e_mean"]).sum())
+    far = (df["e_median"] * FACTOR <= df["hausdorff"])
+    add("C5", f"E_median < E_mean in most cells and <= H / {FACTOR:g} in all",
+        below > len(df) / 2 and far.all(),
+        f"E_median < E_mean in {below} of {len(df)} cells; E_median <= H / {FACTOR:g} in "
+        f"{int(far.sum())} of {len(df)}")
+
+    best, vals = lowest(1, "e_mean")
+    add("C6", "in experiment 1 method 1 has the lowest E_mean", best == 1,
+        ", ".join(f"m{m} {v:.2f}" for m, v in vals.items()))
+    return pd.DataFrame(rows).set_index("conclusion")
+
+
+def outliers_by_provenance(result: ExperimentResult, threshold_px: float = 5.0) -> pd.DataFrame:
+    """Where method 1's outliers come from: each echo's line-of-sight point (the point-marking
+    map, cropped to the laser's view as in the evaluation), its distance to the reference in
+    pixels, grouped by the simulated mechanism behind the reading."""
+    from scipy.spatial import cKDTree
+
+    from .grid import pixel_centres
+
+    echoes = result.dataset.readings.echoes()
+    keep = laser_view(result.dataset).contains(echoes.los_points)
+    echoes = echoes[keep]
+    ev = next(iter(result.evaluations.values()))
+    ref = pixel_centres(ev.Q, ev.pixel_size)
+    d = cKDTree(ref).query(echoes.los_points)[0] / ev.pixel_size
+    df = pd.DataFrame({"provenance": echoes.provenance.astype(str), "d": d})
+    out = df.groupby("provenance")["d"].agg(
+        readings="size", beyond=lambda s: int((s > threshold_px).sum()), max_px="max")
+    out = out.rename(columns={"beyond": f"beyond {threshold_px:g} px"})
+    return out.sort_values("max_px", ascending=False)
+
+
+def compare_with_paper(result: ExperimentResult, paper: pd.DataFrame | None = None) -> pd.DataFrame:
+    """One experiment's criteria (ours) beside the paper's, one row per method."""
+    paper = paper_tables() if paper is None else paper
+    ours = result.table().set_index("method")
+    theirs = paper[paper.experiment == result.experiment].set_index("method")
+    cols = {}
+    for c in ("e_mean", "e_median", "h_pq", "h_qp"):
+        cols[(c, "ours")] = ours[c]
+        cols[(c, "paper")] = theirs[c]
+    out = pd.DataFrame(cols)
+    out.columns = pd.MultiIndex.from_tuples(out.columns)
+    out.index = [METHOD_LABELS[m] for m in out.index]
+    return out
+
+
+def error_terms(result: ExperimentResult) -> pd.DataFrame:
+    """The two directed terms of eq. (3) per method: mean d_P (map to reference: outliers,
+    spread) and mean d_Q (reference to map: gaps), with the pixel counts."""
+    rows = {}
+    for m, ev in result.evaluations.items():
+        e = ev.errors
+        rows[METHOD_LABELS[m]] = {"pixels of P": e.n_p, "pixels of Q": e.n_q,
+                                  "mean d_P (P to Q)": e.mean_pq, "mean d_Q (Q to P)": e.mean_qp,
+                                  "E_mean": e.e_mean, "map points outside the laser view": ev.dropped_p}
+    return pd.DataFrame(rows).T
