@@ -1,5 +1,4 @@
 """The `tofmap` command (tofmap.cli): a few real subprocess runs, the many bad inputs in-process."""
-import importlib.util
 import json
 import subprocess
 import sys
@@ -109,7 +108,6 @@ def test_table_and_csv_outputs_hold_every_criterion(maps, capsys):
 
 
 def test_plot_writes_a_png(maps, capsys):
-    pytest.importorskip("tofmap.plots.maps")
     folder = maps[0]
     assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--dims", "2",
                      "--plot", str(folder / "cmp.png")]) == 0
@@ -126,14 +124,6 @@ def test_map_to_stdout_and_param_reach_the_method(tmp_path, capsys):
     assert np.array_equal(got, directional(sonarlog.load_readings(log), tau=1))
 
 
-@pytest.mark.skipif(importlib.util.find_spec("tofmap.align") is not None, reason="tofmap.align exists")
-def test_align_without_the_align_module_exits_2(maps, capsys):
-    folder = maps[0]
-    assert cli.main(["compare", str(folder / "a.ply"), str(folder / "b.ply"), "--align"]) == 2
-    assert capsys.readouterr().err == "tofmap: error: --align: alignment is not available yet\n"
-
-
-@pytest.mark.skipif(importlib.util.find_spec("tofmap.align") is None, reason="tofmap.align not written yet")
 def test_align_recovers_a_shifted_copy(tmp_path, capsys):
     A = np.random.default_rng(5).uniform(0, 1, (200, 2))
     io.write_map(tmp_path / "a.csv", A + [0.02, -0.01])

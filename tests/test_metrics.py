@@ -293,3 +293,42 @@ def test_partial_hausdorff_rejects_bad_fraction(f):
 def test_f_score_rejects_bad_tau(tau):
     with pytest.raises(ValueError, match="tau must"):
         f_score(GOOD, GOOD, tau)
+
+
+# -- related criteria from one MapErrors, tree back ends, alignment ----------------------------
+
+def test_map_errors_methods_match_functions():
+    rng = np.random.default_rng(11)
+    P, Q = rng.normal(size=(60, 2)), rng.normal(size=(45, 2)) + 0.3
+    e = compare(P, Q)
+    assert e.chamfer == chamfer(P, Q) == pytest.approx(2 * e.e_mean)
+    assert e.modified_hausdorff == modified_hausdorff(P, Q)
+    assert e.partial_hausdorff(0.7) == partial_hausdorff(P, Q, 0.7)
+    assert e.f_score(0.5) == f_score(P, Q, 0.5)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_tree_back_ends_give_identical_distances(dim):
+    # workers=-1 may use pykdtree; workers=1 always uses scipy's cKDTree: same float64 answers
+    rng = np.random.default_rng(12 + dim)
+    P = rng.integers(0, 300, size=(30_000, dim)).astype(float)   # big enough for the threaded build
+    Q = rng.integers(0, 300, size=(25_000, dim)).astype(float)
+    a, b = compare(P, Q, workers=-1), compare(P, Q, workers=1)
+    np.testing.assert_array_equal(a.d_p, b.d_p)
+    np.testing.assert_array_equal(a.d_q, b.d_q)
+    assert a.as_dict() == b.as_dict()
+
+
+def test_compare_with_alignment_reports_before_and_after():
+    x = np.linspace(0, 4, 400)
+    Q = np.vstack([np.column_stack([x, 0.2 * np.sin(2 * x)]), np.column_stack([np.zeros(100), np.linspace(0, 1, 100)])])
+    a = np.deg2rad(2.0)
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    P = Q @ R.T + [0.05, -0.03]
+    e = compare(P, Q, align=True)
+    assert e.e_mean > 0.02                      # before: the localisation error
+    assert e.aligned.e_mean < 0.2 * e.e_mean    # after: mostly gone
+    assert e.alignment.angle_deg == pytest.approx(-2.0, abs=0.2)
+    assert "aligned" not in e.as_dict()
+    assert compare(P, Q).aligned is None
+    assert compare(P, Q, align={"trim": 0.1}).alignment.fitness > 0.9

@@ -152,10 +152,8 @@ def _positive(value, option) -> float:
 
 def _align(P, Q):
     """MAP_A rigidly aligned to MAP_B with `tofmap.align.icp`; returns (moved P, summary)."""
-    try:
-        from .align import icp
-    except ImportError:
-        raise UsageError("--align: alignment is not available yet") from None
+    from .align import icp
+
     a = icp(P, Q)
     summary = {"rotation_deg": a.angle_deg, "translation": [float(v) for v in a.translation],
                "iterations": int(a.iterations), "converged": bool(a.converged),
@@ -195,8 +193,8 @@ def compare_maps(path_a, path_b, pixel=None, align=False, taus=(), read_as=None,
               "points_b": int(len(B)), "units": "pixels" if pixel else "file units",
               "pixel_size": pixel, "aligned": bool(align), "alignment": alignment}
     record.update(errors.as_dict())
-    record["modified_hausdorff"] = float(metrics.modified_hausdorff(P, Q))
-    record["f_score"] = [{"tau": t, **metrics.f_score(P, Q, t)._asdict()} for t in taus]
+    record["modified_hausdorff"] = errors.modified_hausdorff
+    record["f_score"] = [{"tau": t, **errors.f_score(t)._asdict()} for t in taus]
     return record, P, Q, errors
 
 
@@ -302,10 +300,8 @@ def cmd_map(args) -> int:
     from . import io, sonarlog
 
     params = dict(_param(p) for p in args.param)
-    try:
-        from .methods import METHODS
-    except ImportError:
-        raise UsageError("--method: the mapping methods are not available yet") from None
+    from .methods import METHODS
+
     method = METHODS[args.method]
     accepted = set(inspect.signature(method).parameters) - {"readings"}
     unknown = sorted(set(params) - accepted)
@@ -370,10 +366,8 @@ def cmd_bag2log(args) -> int:
 def cmd_reproduce(args) -> int:
     from .paths import data_dir
 
-    try:
-        from .experiments import write_all
-    except ImportError:
-        raise UsageError("reproduce: the experiments are not available yet") from None
+    from .experiments import write_all
+
     out = Path(args.out) if args.out else data_dir()
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out: {out}: is a file, not a folder")

@@ -24,12 +24,22 @@ Related criteria from other fields are offered with their relation to E_mean: `c
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, fields
 from typing import NamedTuple
+
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.spatial import cKDTree
 
+try:  # optional speed-up: an OpenMP KD-tree whose distances are bit-identical to cKDTree's
+    from pykdtree.kdtree import KDTree as _PyKDTree
+except ImportError:  # pragma: no cover - depends on the environment
+    _PyKDTree = None
+
+from .align import icp
 from .validation import as_point_pair, positive
 
 #: Scalar fields of `MapErrors`, in table order.
@@ -42,8 +52,48 @@ def nearest_distances(P, Q, workers: int = -1) -> tuple[np.ndarray, np.ndarray]:
     One KD-tree build on Q and one query of P; `workers=-1` queries on every core.
     P and Q must already be validated float arrays of the same dimension.
     """
-    d, idx = cKDTree(Q).query(P, k=1, workers=workers)
+    return _query(_build(Q, workers), P, workers)
+
+
+# Implementation notes (speed only; the answer is the exact nearest-neighbour distance either
+# way). With the optional `pykdtree` installed and workers=-1, trees are pykdtree's (OpenMP
+# queries on every core; float64 distances bit-identical to cKDTree's: both sum the squared
+# coordinate differences in axis order, then take one square root); otherwise scipy's cKDTree,
+# built unbalanced (faster to build, same answers). `compare` builds its two trees at once
+# on two threads (both builders release the GIL). When several points tie as nearest, the
+# index returned may differ between the two tree libraries; the distance does not.
+
+def _use_pykdtree(workers) -> bool:
+    return _PyKDTree is not None and workers == -1
+
+
+def _build(points: np.ndarray, workers):
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if _use_pykdtree(workers):
+        return _PyKDTree(points, leafsize=16)
+    return cKDTree(points, balanced_tree=False, compact_nodes=False)
+
+
+def _query(tree, points: np.ndarray, workers) -> tuple[np.ndarray, np.ndarray]:
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if isinstance(tree, cKDTree):
+        d, idx = tree.query(points, k=1, workers=workers)
+    else:
+        d, idx = tree.query(points, k=1)
     return np.asarray(d, dtype=np.float64), np.asarray(idx, dtype=np.int64)
+
+
+_PARALLEL_MIN = 20_000  # below this, two builds cost less than starting a thread
+
+
+def _nearest_both(P: np.ndarray, Q: np.ndarray, workers):
+    """(d_p, nn_p), (d_q, nn_q): both directions, the two trees built concurrently."""
+    if min(len(P), len(Q)) >= _PARALLEL_MIN and workers != 1 and (os.cpu_count() or 1) > 1:
+        with ThreadPoolExecutor(2) as pool:
+            tree_q, tree_p = pool.map(lambda a: _build(a, workers), (Q, P))
+    else:
+        tree_q, tree_p = _build(Q, workers), _build(P, workers)
+    return _query(tree_q, P, workers), _query(tree_p, Q, workers)
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,6 +124,9 @@ class MapErrors:
     d_q: np.ndarray = field(repr=False)
     nn_p: np.ndarray = field(repr=False)
     nn_q: np.ndarray = field(repr=False)
+    #: With `compare(..., align=True)`: the criteria after aligning P to Q, and the motion.
+    aligned: "MapErrors | None" = field(default=None, repr=False)
+    alignment: object = field(default=None, repr=False)
 
     @classmethod
     def from_distances(cls, d_p, d_q, nn_p=None, nn_q=None) -> "MapErrors":
@@ -117,10 +170,36 @@ class MapErrors:
         """Index of the point of Q that sets h(Q, P)."""
         return int(np.argmax(self.d_q))
 
+    @property
+    def chamfer(self) -> float:
+        """Chamfer distance mean(d_p) + mean(d_q) = 2 E_mean (see `chamfer`)."""
+        return self.mean_pq + self.mean_qp
+
+    @property
+    def modified_hausdorff(self) -> float:
+        """Dubuisson-Jain modified Hausdorff distance max(mean(d_p), mean(d_q))."""
+        return max(self.mean_pq, self.mean_qp)
+
+    def partial_hausdorff(self, f: float = 0.5) -> float:
+        """Huttenlocher's partial h(P, Q): the K-th ranked d_p, K = max(1, ceil(f N1))."""
+        f = positive(f, "f")
+        if f > 1:
+            raise ValueError(f"f must lie in (0, 1], got {f}")
+        k = max(1, int(np.ceil(f * self.n_p - 1e-12)))
+        return float(np.partition(self.d_p, k - 1)[k - 1])
+
+    def f_score(self, tau: float) -> "FScore":
+        """F-score at threshold tau, counting d <= tau (see `f_score`)."""
+        tau = positive(tau, "tau")
+        precision = float(np.mean(self.d_p <= tau))
+        recall = float(np.mean(self.d_q <= tau))
+        total = precision + recall
+        return FScore(2 * precision * recall / total if total else 0.0, precision, recall)
+
     def as_dict(self) -> dict:
         """The scalar fields (criteria and point counts) as a dict, e.g. for a pandas row."""
         return {f.name: getattr(self, f.name) for f in fields(self)
-                if f.name not in ("d_p", "d_q", "nn_p", "nn_q")}
+                if f.name not in ("d_p", "d_q", "nn_p", "nn_q", "aligned", "alignment")}
 
     def scaled(self, factor: float) -> "MapErrors":
         """The same errors in other units (e.g. pixels -> metres: factor = pixel size)."""
@@ -128,7 +207,7 @@ class MapErrors:
         return MapErrors.from_distances(self.d_p * factor, self.d_q * factor, self.nn_p, self.nn_q)
 
 
-def compare(P, Q, workers: int = -1) -> MapErrors:
+def compare(P, Q, workers: int = -1, align: bool | dict = False) -> MapErrors:
     """All criteria of Section 2 between maps P and Q, eqs. (2)-(6).
 
     Parameters
@@ -138,6 +217,11 @@ def compare(P, Q, workers: int = -1) -> MapErrors:
         the ultrasonic map and Q the laser reference, both in 1 cm pixels (`grid.pixelize`).
     workers : int
         Threads for the KD-tree queries (-1: all cores). Results do not depend on it.
+    align : bool or dict
+        Also align P to Q rigidly (`align.icp`; a dict gives its keyword arguments, e.g.
+        ``{"trim": 0.2}``) and report the criteria after alignment in ``.aligned``, with the
+        motion in ``.alignment``. What alignment removes is at most localisation error
+        (Section 5); the returned criteria themselves are those before alignment.
 
     Returns
     -------
@@ -151,9 +235,13 @@ def compare(P, Q, workers: int = -1) -> MapErrors:
         or if one map is 2-D and the other 3-D.
     """
     P, Q = as_point_pair(P, Q)
-    d_p, nn_p = nearest_distances(P, Q, workers)
-    d_q, nn_q = nearest_distances(Q, P, workers)
-    return MapErrors.from_distances(d_p, d_q, nn_p, nn_q)
+    (d_p, nn_p), (d_q, nn_q) = _nearest_both(P, Q, workers)
+    errors = MapErrors.from_distances(d_p, d_q, nn_p, nn_q)
+    if align is False or align is None:
+        return errors
+    alignment = icp(P, Q, **(align if isinstance(align, dict) else {}))
+    after = compare(alignment.apply(P), Q, workers)
+    return dataclasses.replace(errors, aligned=after, alignment=alignment)
 
 
 def e_mean(P, Q) -> float:
@@ -199,8 +287,7 @@ def chamfer(P, Q) -> float:
     (`compute_metrics`, Chamfer). PyTorch3D's default sums squared distances and is not
     comparable.
     """
-    e = compare(P, Q)
-    return e.mean_pq + e.mean_qp
+    return compare(P, Q).chamfer
 
 
 def modified_hausdorff(P, Q) -> float:
@@ -209,8 +296,7 @@ def modified_hausdorff(P, Q) -> float:
     It uses the same two directed means as E_mean but keeps the larger instead of averaging
     them, so E_mean <= modified Hausdorff <= 2 E_mean.
     """
-    e = compare(P, Q)
-    return max(e.mean_pq, e.mean_qp)
+    return compare(P, Q).modified_hausdorff
 
 
 def partial_hausdorff(P, Q, f: float = 0.5) -> float:
@@ -222,10 +308,7 @@ def partial_hausdorff(P, Q, f: float = 0.5) -> float:
     f = positive(f, "f")
     if f > 1:
         raise ValueError(f"f must lie in (0, 1], got {f}")
-    P, Q = as_point_pair(P, Q)
-    d_p = nearest_distances(P, Q)[0]
-    k = max(1, int(np.ceil(f * d_p.size - 1e-12)))
-    return float(np.partition(d_p, k - 1)[k - 1])
+    return compare(P, Q).partial_hausdorff(f)
 
 
 class FScore(NamedTuple):
@@ -247,8 +330,4 @@ def f_score(P, Q, tau: float) -> FScore:
     that equal tau exactly (frequent on pixel maps, where distances are sqrt of integers).
     """
     tau = positive(tau, "tau")
-    e = compare(P, Q)
-    precision = float(np.mean(e.d_p <= tau))
-    recall = float(np.mean(e.d_q <= tau))
-    total = precision + recall
-    return FScore(2 * precision * recall / total if total else 0.0, precision, recall)
+    return compare(P, Q).f_score(tau)

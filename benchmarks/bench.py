@@ -1,0 +1,471 @@
+"""Speed of tofmap against the tools users would pick instead, in one process run (`make bench`).
+
+Three sections, each a table of medians over repeated runs and the ratios between them:
+
+1. criteria: `tofmap.metrics.compare` (all criteria, eqs. 2-6) against the bare floor (two
+   scipy cKDTree builds and queries), point-cloud-utils (chamfer_distance + hausdorff_distance),
+   Open3D (t.geometry.PointCloud.compute_metrics, Chamfer + Hausdorff) and two
+   scipy.spatial.distance.directed_hausdorff calls, on overlapping 2-D pixel maps and 3-D clouds
+   of 1e4, 1e5 and 1e6 points per side. Every tool's value is checked against ours before it is
+   timed (Chamfer = 2 E_mean), and ours against a brute-force computation on a subsample.
+2. methods: point marking, ATM and DM on 1e3, 1e4 and 1e5 readings of a long wall-following
+   run (a corridor ray cast written here), with the growth per 10 x and per doubling.
+3. the reproduction: data generation and each notebook executed into a temporary copy.
+
+The anchors (pykdtree, point-cloud-utils, Open3D) are optional extras
+(benchmarks/requirements.txt); a missing one prints "not available".
+Options: --quick (smaller sizes, for a smoke run), --sections criteria,methods,reproduction.
+"""
+from __future__ import annotations
+
+import argparse
+import ctypes
+import glob
+import importlib
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy
+from scipy.spatial import cKDTree
+from scipy.spatial.distance import cdist, directed_hausdorff
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "lib"))
+
+from tofmap import grid, metrics  # noqa: E402
+
+RESULTS: list[tuple[str, str, bool | None]] = []  # (target, measured, met)
+
+
+# -- helpers ------------------------------------------------------------------------------
+
+def timed(fn, repeat: int):
+    """Median wall time of `repeat` calls and the last value."""
+    times, value = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        value = fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), value
+
+
+def fmt_t(t):
+    if t is None:
+        return "n/a"
+    return f"{t * 1e3:.1f} ms" if t < 1 else f"{t:.2f} s"
+
+
+def table(headers, rows):
+    widths = [max(len(str(h)), *(len(str(r[i])) for r in rows)) for i, h in enumerate(headers)]
+    line = "| " + " | ".join(str(h).ljust(w) for h, w in zip(headers, widths)) + " |"
+    print(line)
+    print("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    for r in rows:
+        print("| " + " | ".join(str(c).ljust(w) for c, w in zip(r, widths)) + " |")
+    print()
+
+
+def target(name, measured, met):
+    RESULTS.append((name, measured, None if met is None else bool(met)))
+
+
+def optional(name):
+    try:
+        return importlib.import_module(name)
+    except Exception as exc:  # noqa: BLE001 - any import failure means "not available"
+        print(f"  {name}: not available ({type(exc).__name__}: {exc})")
+        return None
+
+
+def import_open3d():
+    """Open3D's wheel links libusb-1.0; load the copy the `libusb-package` wheel ships first,
+    so no system package is needed."""
+    try:
+        import libusb_package
+        for lib in glob.glob(os.path.join(os.path.dirname(libusb_package.__file__), "libusb-1.0.so*")):
+            ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+            break
+    except Exception:  # noqa: BLE001
+        pass
+    return optional("open3d")
+
+
+def version(mod):
+    return getattr(mod, "__version__", None) if mod is not None else None
+
+
+# -- criteria data ------------------------------------------------------------------------
+
+def pixel_maps(n: int, seed: int = 0):
+    """Two overlapping 2-D pixel maps of ~n distinct pixels each, as `grid.pixelize` returns
+    them (sorted int64 pixel indices, 1 cm pixels): a floor plan of 5 m rooms; Q (the
+    reference) the walls with 3 mm noise, P (the map) with 2 cm noise and 2 % outliers
+    (40 cm spread), as ultrasonic maps have."""
+    rng = np.random.default_rng(seed)
+    k = max(1, int(np.sqrt(n / 1000)))  # k x k rooms of 5 m: ~2 k (k + 1) 500 px of wall
+    m = int(n * 1.25)
+    horiz = rng.random(m) < 0.5
+    line = rng.integers(0, k + 1, m) * 5.0
+    along = rng.uniform(0, k * 5.0, m)
+    walls = np.column_stack([np.where(horiz, along, line), np.where(horiz, line, along)])
+    Q = grid.pixelize(walls + rng.normal(0, 0.003, walls.shape))
+    P = walls + rng.normal(0, 0.02, walls.shape)
+    out = rng.random(m) < 0.02
+    P[out] += rng.normal(0, 0.4, (int(out.sum()), 2))
+    P = grid.pixelize(P)
+    P = P[np.sort(rng.permutation(len(P))[:n])]
+    Q = Q[np.sort(rng.permutation(len(Q))[:n])]
+    return P, Q
+
+
+def clouds(n: int, seed: int = 0):
+    """Two overlapping 3-D clouds of n points each (float64, metres): samples of the same
+    surfaces (a 10 m box room's walls, floor and ceiling), Q with 1 mm noise, P with 1 cm noise
+    and 1 % outliers (20 cm), in random order as scanners write them."""
+    rng = np.random.default_rng(seed)
+
+    def surface(count):
+        face = rng.integers(0, 6, count)
+        uv = rng.uniform(0, 10, (count, 2))
+        axis, side = face // 2, (face % 2) * 10.0
+        pts = np.empty((count, 3))
+        for a in range(3):
+            others = [b for b in range(3) if b != a]
+            sel = axis == a
+            pts[sel, a] = side[sel]
+            pts[sel, others[0]] = uv[sel, 0]
+            pts[sel, others[1]] = uv[sel, 1]
+        return pts
+
+    Q = surface(n) + rng.normal(0, 0.001, (n, 3))
+    P = surface(n) + rng.normal(0, 0.01, (n, 3))
+    out = rng.random(n) < 0.01
+    P[out] += rng.normal(0, 0.2, (int(out.sum()), 3))
+    return P, Q
+
+
+def brute_subsample(P, Q, e, rng, k=1000, chunk=200_000):
+    """Max relative difference between compare's d_p, d_q and exact distances by cdist, for
+    k sampled points each way (Q scanned in chunks)."""
+    worst = 0.0
+    for A, B, d in ((P, Q, e.d_p), (Q, P, e.d_q)):
+        idx = rng.choice(len(A), size=min(k, len(A)), replace=False)
+        best = np.full(idx.size, np.inf)
+        for s in range(0, len(B), chunk):
+            best = np.minimum(best, cdist(A[idx], B[s:s + chunk]).min(axis=1))
+        worst = max(worst, float(np.max(np.abs(best - d[idx]) / np.maximum(best, 1e-300))))
+    return worst
+
+
+# -- section 1: criteria ------------------------------------------------------------------
+
+def bench_criteria(sizes, pcu, o3d, dh_max):
+    print("## 1. Criteria: all of eqs. (2)-(6) for one pair of maps\n")
+    print("compare = tofmap.metrics.compare (every criterion, both distance arrays);")
+    print("floor = two scipy cKDTree(…).query(…, workers=-1); pcu = chamfer_distance + "
+          "hausdorff_distance; o3d = compute_metrics(Chamfer, Hausdorff) on float32 tensors;")
+    print("2 x dh = scipy directed_hausdorff both ways. Ratios: tool time / compare time.\n")
+    rows, checks = [], []
+    rng = np.random.default_rng(42)
+    for dim in (2, 3):
+        for n in sizes:
+            P, Q = pixel_maps(n) if dim == 2 else clouds(n)
+            Pf, Qf = P.astype(np.float64), Q.astype(np.float64)
+            P3 = Pf if dim == 3 else np.column_stack([Pf, np.zeros(len(Pf))])
+            Q3 = Qf if dim == 3 else np.column_stack([Qf, np.zeros(len(Qf))])
+            rep = 5 if n <= 100_000 else 3
+            e = metrics.compare(P, Q)
+            chamfer, H = e.mean_pq + e.mean_qp, e.hausdorff
+            # exactness: against cKDTree's answer (bit for bit) and brute force on a subsample
+            ck_p = cKDTree(Qf).query(Pf, workers=-1)[0]
+            ck_q = cKDTree(Pf).query(Qf, workers=-1)[0]
+            bitexact = np.array_equal(ck_p, e.d_p) and np.array_equal(ck_q, e.d_q)
+            brute = brute_subsample(Pf, Qf, e, rng)
+            checks.append((f"{dim}-D {n:.0e}", len(P), len(Q), "yes" if bitexact else "NO",
+                           f"{brute:.1e}"))
+            t = {}
+            t["compare"], _ = timed(lambda: metrics.compare(P, Q), rep)
+
+            def floor():
+                return (cKDTree(Qf).query(Pf, workers=-1)[0], cKDTree(Pf).query(Qf, workers=-1)[0])
+            t["floor"], _ = timed(floor, rep)
+            vals = {}
+            if pcu is not None:
+                def run_pcu():
+                    return pcu.chamfer_distance(P3, Q3), pcu.hausdorff_distance(P3, Q3)
+                c, h = run_pcu()
+                ok = np.isclose(c, chamfer, rtol=1e-9) and np.isclose(h, H, rtol=1e-9)
+                vals["pcu"] = ok
+                t["pcu"] = timed(run_pcu, rep)[0] if ok else None
+            if o3d is not None:
+                P32, Q32 = P3.astype(np.float32), Q3.astype(np.float32)
+                G = o3d.t.geometry
+                which = [G.Metric.ChamferDistance, G.Metric.HausdorffDistance]
+
+                def run_o3d():
+                    a = G.PointCloud(o3d.core.Tensor(P32))
+                    b = G.PointCloud(o3d.core.Tensor(Q32))
+                    return a.compute_metrics(b, which, G.MetricParameters()).numpy()
+                c, h = run_o3d()
+                # float32 coordinates: agreement to float32 precision of the coordinates
+                ok = np.isclose(c, chamfer, rtol=1e-4) and np.isclose(h, H, rtol=1e-4, atol=1e-4)
+                vals["o3d"] = ok
+                t["o3d"] = timed(run_o3d, rep)[0] if ok else None
+            if n <= dh_max[dim]:
+                def run_dh():
+                    return max(directed_hausdorff(Pf, Qf)[0], directed_hausdorff(Qf, Pf)[0])
+                tt, h = timed(run_dh, 1 if n >= 100_000 else 3)
+                vals["dh"] = h == H
+                t["dh"] = tt if h == H else None
+            else:
+                t["dh"] = None
+            r = {k: (v / t["compare"] if v else None) for k, v in t.items()}
+            rows.append((f"{dim}-D", f"{n:.0e}", fmt_t(t["compare"]), fmt_t(t["floor"]),
+                         fmt_t(t.get("pcu")), fmt_t(t.get("o3d")), fmt_t(t["dh"]),
+                         *(f"{r[k]:.2f}" if r.get(k) else "n/a" for k in ("floor", "pcu", "o3d", "dh")),
+                         " ".join(f"{k}:{'ok' if v else 'MISMATCH'}" for k, v in vals.items())))
+            if dim == 3 and n == 1_000_000:
+                if r.get("o3d"):
+                    target("compare <= 1.0 x Open3D Chamfer+Hausdorff, 3-D 1e6",
+                           f"o3d/compare = {r['o3d']:.2f}", r["o3d"] >= 1.0)
+                else:
+                    target("compare <= 1.0 x Open3D Chamfer+Hausdorff, 3-D 1e6", "Open3D n/a", None)
+                if r.get("pcu"):
+                    target("compare >= 1.3 x faster than pcu chamfer+hausdorff, 3-D 1e6",
+                           f"pcu/compare = {r['pcu']:.2f}", r["pcu"] >= 1.3)
+                else:
+                    target("compare >= 1.3 x faster than pcu chamfer+hausdorff, 3-D 1e6", "pcu n/a", None)
+            if dim == 2 and n == 100_000:
+                target("compare >= 30 x faster than 2 x directed_hausdorff, 2-D 1e5 pixel maps",
+                       f"dh/compare = {r['dh']:.1f}" if r.get("dh") else "n/a",
+                       (r["dh"] >= 30) if r.get("dh") else None)
+            print(f"  done {dim}-D {n:.0e}: compare {fmt_t(t['compare'])}", flush=True)
+    print()
+    table(["map", "n/side", "compare", "floor", "pcu", "o3d", "2 x dh",
+           "floor/c", "pcu/c", "o3d/c", "dh/c", "values vs ours"], rows)
+    print("Exactness: compare's d_p, d_q against cKDTree's (bit for bit) and against brute force "
+          "(cdist) on 1000 sampled points each way (max relative difference):\n")
+    table(["map", "n(P)", "n(Q)", "bit-identical to cKDTree", "brute force max rel diff"], checks)
+
+
+# -- section 2: methods -------------------------------------------------------------------
+
+def corridor_readings(n: int, seed: int = 0):
+    """Readings of a long wall-following run: a robot drives along a 2.4 m wide corridor at
+    0.6 m from its left wall, one pose every 5 cm, firing its 16-transducer ring (22.5 deg
+    apart); the corridor has a doorway every 6 m and a 15 cm column every 4 m. Ranges are a
+    geometric ray cast of each line of sight (first hit within 4 m) with 5 mm noise; misses
+    are dropped. The corridor is as long as needed for n readings, so density stays constant."""
+    from tofmap import Readings
+    rng = np.random.default_rng(seed)
+    ang = np.deg2rad(22.5) * np.arange(16)
+    ring = 0.2
+    out_xy, out_los, out_r = [], [], []
+    got, pose0 = 0, 0
+    while got < n:
+        npose = max(64, (n - got) // 8)
+        x = 0.05 * np.arange(pose0, pose0 + npose)
+        pose0 += npose
+        heading = 0.02 * np.sin(x / 3.0)
+        los = (heading[:, None] + ang[None, :]).ravel()
+        sx = np.repeat(x, 16) + ring * np.cos(los)
+        sy = 0.6 + ring * np.sin(los)
+        c, s = np.cos(los), np.sin(los)
+        best = np.full(sx.size, np.inf)
+        for wall_y in (0.0, 2.4):  # walls, with 1 m doorways every 6 m
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (wall_y - sy) / s
+                hx = sx + t * c
+                door = np.mod(hx, 6.0) < 1.0
+            ok = (t > 0) & ~door & np.isfinite(t)
+            best = np.where(ok & (t < best), t, best)
+        for cy in (0.075, 2.325):  # columns against the walls, every 4 m
+            cx = np.round(sx / 4.0) * 4.0 + 2.0
+            for off in (-4.0, 0.0, 4.0):
+                dx, dy = cx + off - sx, cy - sy
+                b = dx * c + dy * s
+                disc = b * b - (dx * dx + dy * dy - 0.15 ** 2)
+                t = b - np.sqrt(np.maximum(disc, 0))
+                ok = (disc > 0) & (t > 0)
+                best = np.where(ok & (t < best), t, best)
+        keep = best < 4.0
+        out_xy.append(np.column_stack([sx, sy])[keep])
+        out_los.append(los[keep])
+        out_r.append(best[keep] + rng.normal(0, 0.005, int(keep.sum())))
+        got += int(keep.sum())
+    xy, los, r = (np.concatenate(a)[:n] for a in (out_xy, out_los, out_r))
+    return Readings(xy, los, np.maximum(r, 0.0))
+
+
+def bench_methods(sizes):
+    print("## 2. Mapping methods on a long wall-following run\n")
+    try:
+        from tofmap import methods
+        funcs = {"point marking": methods.point_marking, "ATM": methods.atm,
+                 "DM": methods.directional}
+    except Exception as exc:  # noqa: BLE001
+        print(f"not available ({type(exc).__name__}: {exc})\n")
+        for name in ("DM < 0.1 s", "point marking < 0.1 s", "ATM < 1 s"):
+            target(f"{name} on 1e4 readings", "methods not available", None)
+        return
+    readings = {n: corridor_readings(n) for n in sizes}
+    times: dict = {}
+    rows = []
+    for name, f in funcs.items():
+        for n in sizes:
+            try:
+                rep = 5 if n <= 10_000 else 3
+                f(readings[n])  # warm-up (imports, caches)
+                times[name, n], pts = timed(lambda: f(readings[n]), rep)
+                times[name, n, "pts"] = len(pts)
+            except Exception as exc:  # noqa: BLE001
+                times[name, n] = None
+                print(f"  {name} on {n}: failed ({type(exc).__name__}: {exc})")
+            print(f"  done {name} {n:.0e}: {fmt_t(times.get((name, n)))}", flush=True)
+        row = [name]
+        for n in sizes:
+            row.append(fmt_t(times.get((name, n))))
+        growth = []
+        for a, b in zip(sizes, sizes[1:]):
+            ta, tb = times.get((name, a)), times.get((name, b))
+            if ta and tb:
+                g = tb / ta
+                growth.append(g)
+                row.append(f"{g:.1f} x ({g ** (np.log(2) / np.log(b / a)):.2f} x / doubling)")
+            else:
+                row.append("n/a")
+        rows.append(row)
+        limit = 1.0 if name == "ATM" else 0.1
+        t4 = times.get((name, 10_000))
+        if 10_000 in sizes:
+            target(f"{name} < {limit:g} s on 1e4 readings", fmt_t(t4), (t4 < limit) if t4 else None)
+        # growth between the two largest sizes measured (small sizes are dominated by overhead)
+        if growth:
+            a, b = sizes[-2], sizes[-1]
+            per_doubling = growth[-1] ** (np.log(2) / np.log(b / a))
+            target(f"{name}: time grows <= 2.3 x per doubling ({a:.0e} -> {b:.0e})",
+                   f"{per_doubling:.2f} x", per_doubling <= 2.3)
+    heads = ["method", *(f"{n:.0e} readings" for n in sizes),
+             *(f"growth {a:.0e}->{b:.0e}" for a, b in zip(sizes, sizes[1:]))]
+    table(heads, rows)
+
+
+# -- section 3: the reproduction ----------------------------------------------------------
+
+def bench_reproduction():
+    print("## 3. The reproduction (wall time, one run each)\n")
+    rows = []
+    py = sys.executable
+    total = 0.0
+    with tempfile.TemporaryDirectory(prefix="tofmap_bench_") as tmp:
+        t0 = time.perf_counter()
+        proc = subprocess.run([py, "-m", "tofmap.experiments", "--out", tmp], cwd=ROOT,
+                              capture_output=True, text=True)
+        dt = time.perf_counter() - t0
+        if proc.returncode == 0:
+            rows.append(("data generation (python -m tofmap.experiments)", fmt_t(dt)))
+            total += dt
+        else:
+            rows.append(("data generation", "not available"))
+            print("  " + (proc.stderr.strip().splitlines() or ["?"])[-1])
+    try:
+        import nbformat
+        from nbclient import NotebookClient
+    except ImportError:
+        rows.append(("notebooks", "not available (nbclient)"))
+        nbformat = None
+    if nbformat is not None:
+        notebooks = sorted((ROOT / "notebooks").glob("*.ipynb"))
+        # executed inside the checkout (so `tofmap.paths` finds data/), into a temporary
+        # copy: the committed notebooks are never overwritten
+        tmpdir = Path(tempfile.mkdtemp(prefix=".bench_", dir=ROOT / "notebooks"))
+        try:
+            for path in notebooks:
+                nb = nbformat.read(path, as_version=4)
+                t0 = time.perf_counter()
+                try:
+                    NotebookClient(nb, timeout=600, kernel_name="python3", record_timing=False,
+                                   resources={"metadata": {"path": str(tmpdir)}}).execute()
+                    dt = time.perf_counter() - t0
+                    rows.append((f"notebook {path.name}", fmt_t(dt)))
+                    total += dt
+                except Exception as exc:  # noqa: BLE001
+                    rows.append((f"notebook {path.name}", f"failed ({type(exc).__name__})"))
+                nbformat.write(nb, tmpdir / path.name)
+                print(f"  done {path.name}", flush=True)
+        finally:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+    rows.append(("make reproduce (data generation + notebooks)", fmt_t(total)))
+    target("make reproduce under 2 minutes (sum of the above)", fmt_t(total), total < 120)
+    # make test = unit tests + every notebook under nbval; time the unit tests here and add the
+    # notebooks' execution time measured above (nbval re-executes them)
+    t0 = time.perf_counter()
+    proc = subprocess.run([py, "-m", "pytest", "-q", "-n", "2", "tests"], cwd=ROOT,
+                          capture_output=True, text=True)
+    dt = time.perf_counter() - t0
+    tail = (proc.stdout.strip().splitlines() or ["?"])[-1]
+    rows.append((f"unit tests (pytest -n 2 tests): {tail}", fmt_t(dt)))
+    est = dt + sum(_secs(r[1]) for r in rows if r[0].startswith("notebook"))
+    rows.append(("make test, estimate (unit tests + notebooks, 2 workers would be faster)", fmt_t(est)))
+    target("make test under 5 minutes (estimate)", fmt_t(est), est < 300)
+    table(["step", "wall time"], rows)
+
+
+def _secs(text):
+    try:
+        v, unit = text.split()
+        return float(v) / 1e3 if unit == "ms" else float(v)
+    except ValueError:
+        return 0.0
+
+
+# -- main ---------------------------------------------------------------------------------
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only (smoke run)")
+    ap.add_argument("--sections", default="criteria,methods,reproduction")
+    args = ap.parse_args(argv)
+    sections = set(args.sections.split(","))
+    start = time.perf_counter()
+    print("# tofmap benchmark\n")
+    pcu = optional("point_cloud_utils")
+    o3d = import_open3d()
+    pyk = optional("pykdtree")
+    import tofmap
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; Python {platform.python_version()}; "
+          f"numpy {np.__version__}; scipy {scipy.__version__}; tofmap {tofmap.__version__}; "
+          f"pykdtree {_dist_version('pykdtree') if pyk else 'not installed'} (used by compare: "
+          f"{metrics._PyKDTree is not None}); point-cloud-utils "
+          f"{_dist_version('point-cloud-utils') or 'n/a'}; open3d {version(o3d) or 'n/a'}\n")
+    if "criteria" in sections:
+        sizes = (10_000, 100_000) if args.quick else (10_000, 100_000, 1_000_000)
+        bench_criteria(sizes, pcu, o3d, dh_max={2: 100_000, 3: 10_000})
+    if "methods" in sections:
+        bench_methods((1_000, 10_000) if args.quick else (1_000, 10_000, 100_000))
+    if "reproduction" in sections:
+        bench_reproduction()
+    print("## Targets\n")
+    table(["target", "measured", "met"],
+          [(n, m, "met" if ok else ("NOT met" if ok is False else "not measured"))
+           for n, m, ok in RESULTS])
+    print(f"benchmark wall time: {time.perf_counter() - start:.0f} s")
+
+
+def _dist_version(name):
+    try:
+        from importlib.metadata import version as v
+        return v(name)
+    except Exception:  # noqa: BLE001
+        return None
+
+
+if __name__ == "__main__":
+    main()
