@@ -353,18 +353,25 @@ def _read_image(path) -> tuple[np.ndarray, int]:
     return arr.astype(np.int64), 255 if arr.max(initial=0) <= 255 else 65535
 
 
-def _ros_yaml(path) -> dict:
+def read_yaml(path, what: str = "YAML file") -> dict:
+    """A YAML file that must hold a mapping; errors name the file and the problem."""
     import yaml
 
     path = _existing(path)
     try:
         meta = yaml.safe_load(path.read_text())
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: not a readable YAML file ({str(exc).splitlines()[0]})") from None
+        raise ValueError(f"{path}: not a readable {what} ({str(exc).splitlines()[0]})") from None
     if meta is None:
         raise ValueError(f"{path}: the file is empty")
     if not isinstance(meta, dict):
-        raise ValueError(f"{path}: expected a map_server YAML mapping, got {type(meta).__name__}")
+        raise ValueError(f"{path}: expected a {what} holding a mapping, got {type(meta).__name__}")
+    return meta
+
+
+def _ros_yaml(path) -> dict:
+    path = _existing(path)
+    meta = read_yaml(path, "map_server YAML file")
     missing = [k for k in ("image", "resolution", "origin") if k not in meta]
     if missing:
         raise ValueError(f"{path}: the map YAML lacks {', '.join(missing)}")

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .io import read_yaml
 from .readings import Readings
 
 #: The manifest's ``format`` value and the columns of each table.
@@ -234,18 +235,9 @@ def read_log(path) -> SonarLog:
     ``no_echo``, ``drop_repeats``, ``interpolation``, ``strict`` (see `to_readings`).
     Units are converted here: the tables of the returned `SonarLog` are in m and rad.
     """
-    import yaml
-
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such file")
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{path}: not a readable YAML manifest ({str(exc).splitlines()[0]})") from None
-    if meta is None:
-        raise ValueError(f"{path}: the file is empty")
-    if not isinstance(meta, dict) or meta.get("format") != LOG_FORMAT:
+    meta = read_yaml(path, "YAML manifest")
+    if meta.get("format") != LOG_FORMAT:
         raise ValueError(f"{path}: not a sonar log manifest (expected 'format: {LOG_FORMAT}')")
     if int(meta.get("version", LOG_VERSION)) != LOG_VERSION:
         raise ValueError(f"{path}: sonar log version {meta.get('version')} is not supported (1 is)")
