@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import fitting
 from . import laser as laser_mod
 from . import robot, sonar
 from .paths import data_dir
@@ -154,10 +155,7 @@ def reference_curve(points, order: int = 9, spacing: float = 0.002) -> np.ndarra
     points = np.asarray(points, float)
     if len(points) <= order:
         raise ValueError(f"reference_curve: need more than {order} points, got {len(points)}")
-    poly = np.polynomial.Polynomial.fit(points[:, 0], points[:, 1], order)
-    x0, x1 = points[:, 0].min(), points[:, 0].max()
-    x = np.linspace(x0, x1, int(np.ceil((x1 - x0) / spacing)) + 1)
-    return np.column_stack([x, poly(x)])
+    return fitting.polynomial_fit(points, order).sample(spacing)
 
 
 def generate(experiment, seed: int | None = None, sonar_params: sonar.SonarParams = sonar.SonarParams(),
