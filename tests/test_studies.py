@@ -63,3 +63,120 @@ def test_breakdown_reads_first_setting_past_threshold():
     c = pd.DataFrame({"f": [0, 0.1, 0.2, 0.3], "y": [1.0, 1.5, 3.5, 9.0]})
     assert studies.breakdown(c, "f", "y") == 0.2
     assert studies.breakdown(c, "f", "y", factor=10) is None
+
+
+# -- cases, outlier pool and the multi-method studies ----------------------------------------
+
+from tofmap import robot  # noqa: E402
+from tofmap.evaluation import View  # noqa: E402
+from tofmap.scene import Scene  # noqa: E402
+
+
+def test_ring_neighbours_match_robot_fire():
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.5, 0.3]])
+    for ids in (robot.FRONT_FIVE, robot.ALL_SIXTEEN):
+        f = robot.fire(poses, ids)
+        r = Readings(f.sensor_xy, f.los, np.ones(len(f.los)), pose_id=f.pose_id, sensor_id=f.sensor_id)
+        np.testing.assert_array_equal(studies.ring_neighbours(r), f.neighbours)
+    with pytest.raises(ValueError, match="pose_id"):
+        studies.ring_neighbours(readings(3))
+
+
+def test_clean_readings_keep_direct_echoes_only():
+    prov = ["specular", "multipath", "corner", "crosstalk", "edge", "none", "erroneous"]
+    r = Readings(np.zeros((7, 2)), np.zeros(7), np.ones(7), echo=[1, 1, 1, 1, 1, 0, 1], provenance=prov)
+    assert list(studies.clean_readings(r).provenance) == ["specular", "corner", "edge"]
+
+
+def test_outlier_pool_holds_only_outliers_of_the_firings():
+    scene = Scene.from_spec([{"kind": "polyline", "points": studies.L_ROOM, "closed": True,
+                              "material": "painted_wall"}])
+    f = robot.fire(np.array([[1.0, 1.0, 0.2], [1.5, 0.8, 1.9]]), robot.ALL_SIXTEEN)
+    r = Readings(f.sensor_xy, f.los, np.ones(len(f.los)), pose_id=f.pose_id, sensor_id=f.sensor_id)
+    pool = studies.outlier_pool(scene, r, np.random.default_rng(3))
+    assert len(pool) > 0 and set(pool.provenance) <= {"multipath", "crosstalk"}
+    firing = pool.extra["firing"].to_numpy()
+    np.testing.assert_array_equal(pool.sensor_xy, r.sensor_xy[firing])
+
+
+def test_outline_points_spacing_and_closure():
+    pts = studies.outline_points([(0, 0), (1, 0), (1, 1), (0, 1)], 0.1)
+    assert len(pts) == 40
+    assert np.allclose(np.linalg.norm(np.diff(np.vstack([pts, pts[:1]]), axis=0), axis=1), 0.1)
+    with pytest.raises(ValueError, match="spacing"):
+        studies.outline_points([(0, 0), (1, 0)], 0)
+
+
+def test_sector_crop_of_both_maps_keeps_a_perfect_map_perfect():
+    Q = corner()
+    c = studies.sector_curve(Q, Q, (1.5, 1.5), -np.pi / 2, [89, 30, 10], crop_p=True)
+    assert (c["hausdorff"] == 0).all()
+    whole = studies.sector_curve(Q, Q, (1.5, 1.5), -np.pi / 2, [89, 30, 10])
+    assert whole["hausdorff"].iloc[-1] > 100
+
+
+def test_method_curve_crops_to_the_reference_view():
+    r = Readings(np.zeros((2, 2)), [0.0, np.pi], [1.0, 1.0])          # points (1, 0) and (-1, 0)
+    Q = np.array([[1.0, 0.0]])
+
+    def lospoints(rd):
+        return rd.los_points
+
+    free = studies.method_curve([(0, r)], lospoints, Q, "x")
+    seen = studies.method_curve([(0, r)], lospoints, Q, "x", q_view=View(np.zeros((1, 2)), np.zeros(1), 0.5))
+    assert free["h_pq"].iloc[0] == pytest.approx(200) and seen["h_pq"].iloc[0] == 0
+
+
+def long_curve():
+    return pd.DataFrame({"case": ["a"] * 8, "method": [1] * 4 + [3] * 4,
+                         "f": [0, 1, 2, 3] * 2, "e_mean": [1.0, 2.0, 3.0, 4.0, 2.0, 2.5, 2.9, 3.5],
+                         "e_median": [1.0, 1.0, 1.0, 9.0, 1.0, 1.0, 1.0, 1.0],
+                         "h_pq": 1.0, "h_qp": 1.0, "hausdorff": 1.0})
+
+
+def test_breakdown_table_gives_first_setting_or_nan():
+    t = studies.breakdown_table(long_curve(), "f")
+    assert t.loc[("a", 1), "e_median"] == 3 and t.loc[("a", 1), "e_mean"] == 3   # > 2 * 1 + 1
+    assert np.isnan(t.loc[("a", 3), "e_median"]) and np.isnan(t.loc[("a", 3), "hausdorff"])
+
+
+def test_slope_of_a_line_is_exact():
+    s = studies.slope(long_curve(), "f", "e_mean")
+    assert s.loc[("a", 1), "slope"] == pytest.approx(1.0) and s.loc[("a", 1), "r2"] == pytest.approx(1.0)
+    assert s.loc[("a", 3), "r2"] < 1
+
+
+def test_ranking_stability_finds_the_crossing():
+    t = studies.ranking_stability(long_curve(), "f")
+    assert t.loc["a", "ranking at start"] == "1 < 3"
+    assert t.loc["a", "first f where it changes"] == 2
+
+
+def toy_case(P, Q):
+    return studies.Case("toy", None, None, None, {1: P}, Q, None, np.zeros(2), np.zeros(2))
+
+
+def test_alignment_recovers_a_localisation_error_and_removes_its_error():
+    Q = corner()
+    P = (Q[::5] - 0.5) @ studies.rotation(1.5).T + 0.5 + np.array([0.03, -0.02])
+    t = studies.alignment_table(toy_case(P, Q), trim=0.1)
+    row = t.loc[("toy", 1)]
+    assert row["rotation_deg"] == pytest.approx(-1.5, abs=0.1)   # the inverse motion
+    assert row["e_mean before"] > 2 and row["e_mean after"] < 1
+
+
+def test_relative_shift_leaves_mutual_error_unchanged_up_to_pixels():
+    Q = corner()
+    c = toy_case(Q[::3], Q)
+    c.maps[3] = Q[1::3] + 0.004
+    df = studies.relative_shift_curve(c, [0.0, 0.05, 0.1, 0.2])
+    assert np.ptp(df["e_mean"]) <= 1.0
+    loc, _ = studies.localisation_curves(c, [0.0, 0.05, 0.1, 0.2], [0.0], methods=[1])
+    assert np.ptp(loc["e_mean"]) > 5
+
+
+def test_synthetic_case_ideal_map_is_clean():
+    c = studies.synthetic_case()
+    ev = studies.aligned_evaluations(c, "ideal")[0]
+    assert ev.errors.e_mean < 1 and ev.errors.hausdorff <= 2
+    assert set(c.maps) == {1, 2, 3} and len(studies.clean_readings(c.readings)) > 100

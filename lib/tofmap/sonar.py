@@ -418,4 +418,88 @@ def echo_paths(scene: Scene, sensor_xy, los, params: SonarParams = SonarParams()
     return df.sort_values("t_det_range_m", kind="stable").reset_index(drop=True)
 
 
-__all__ = ["SonarParams", "PROV_NAMES", "simulate", "echo_candidates", "echo_paths"]
+#: What `outlier_readings` can make.
+OUTLIER_KINDS = ("multipath", "crosstalk", "erroneous")
+
+
+def outlier_readings(scene: Scene, sensor_xy, los, rng: np.random.Generator,
+                     params: SonarParams = SonarParams(), neighbours=None,
+                     kind: str = "multipath") -> Readings:
+    """The reading each firing WOULD give if its first detectable arrival were an outlier echo.
+
+    For the outlier studies of Section 5 (Barshan 2008 names higher-order reflections and
+    crosstalk as the sources of the ultrasonic maps' outliers, Section 4): the same physics
+    as `simulate` (candidates of `echo_candidates`, detection threshold, blanking, late
+    detection of weak echoes, Gaussian timing noise), but the first arrival is taken over
+    one kind of echo only, with no rate deciding whether it happens:
+
+    - ``"multipath"``: the own echoes of order >= 2 that are not a corner's retro-reflection
+      (provenance code multipath of `echo_candidates`);
+    - ``"crosstalk"``: the bistatic echoes s_i -> surfaces -> s_j of either ring neighbour i
+      of firing j, both pulses leaving at once (`params.crosstalk_delay` is honoured), so
+      the range is half the bistatic path (plus late detection and noise);
+    - ``"erroneous"``: the detector triggered by noise (step 7 of `simulate`) at a uniformly
+      random range in [r_min, r_max], for every firing.
+
+    A firing with no such echo above threshold, or whose echo would come after the listening
+    window (range > `r_max`), contributes nothing.
+
+    Parameters
+    ----------
+    scene, sensor_xy, los, params : as for `simulate`.
+    rng : numpy.random.Generator
+        One timing-noise draw per firing, always (reproducible whatever the scene), and for
+        ``"erroneous"`` one uniform range per firing.
+    neighbours : (n, 2) int array, optional
+        Rows of the batch holding each firing's ring neighbours (-1: none); required for
+        ``kind="crosstalk"`` (as `robot.fire` gives it).
+    kind : "multipath", "crosstalk" or "erroneous"
+
+    Returns
+    -------
+    Readings of the firings that have such an echo, in batch order, with provenance `kind`,
+    and extra columns ``firing`` (row in the batch) and ``amplitude``.
+    """
+    import pandas as pd
+
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError("outlier_readings: rng must be a numpy.random.Generator")
+    if kind not in OUTLIER_KINDS:
+        raise ValueError(f"outlier_readings: kind must be one of {OUTLIER_KINDS}, got {kind!r}")
+    sensor_xy = np.asarray(sensor_xy, float).reshape(-1, 2)
+    los = np.asarray(los, float).reshape(-1)
+    n = len(sensor_xy)
+    if los.shape != (n,):
+        raise ValueError(f"outlier_readings: los must have shape ({n},), got {los.shape}")
+    noise = rng.normal(0.0, params.timing_noise, n)
+    t_det, amp = np.full(n, np.inf), np.zeros(n)
+    if kind == "multipath" and n:
+        cand = echo_candidates(scene, sensor_xy, los, sensor_xy, los, params)
+        m = cand["kind"] == _MULTI
+        t_det, _, amp = _first_arrival({key: v[m] for key, v in cand.items()}, n, params)
+    elif kind == "crosstalk" and n:
+        if neighbours is None:
+            raise ValueError("outlier_readings: kind='crosstalk' needs the firings' neighbours")
+        nb = np.asarray(neighbours, int)
+        if nb.shape != (n, 2):
+            raise ValueError(f"outlier_readings: neighbours must have shape ({n}, 2), got {nb.shape}")
+        for side in (0, 1):                     # the earliest crosstalk arrival of either neighbour
+            rows = np.flatnonzero(nb[:, side] >= 0)
+            if not len(rows):
+                continue
+            tx = nb[rows, side]
+            cand = echo_candidates(scene, sensor_xy[tx], los[tx], sensor_xy[rows], los[rows], params)
+            t, _, a = _first_arrival(cand, len(rows), params, params.crosstalk_delay)
+            win = t < t_det[rows]
+            t_det[rows[win]], amp[rows[win]] = t[win], a[win]
+    elif kind == "erroneous" and n:
+        t_det = 2.0 * rng.uniform(params.r_min, params.r_max, n) / params.c - noise
+    rng_m = params.c * (np.where(np.isfinite(t_det), t_det, 0.0) + noise) / 2.0
+    keep = np.flatnonzero(np.isfinite(t_det) & (rng_m <= params.r_max))
+    rng_m = np.maximum(rng_m[keep], 0.0)
+    return Readings(sensor_xy[keep], los[keep], rng_m, provenance=np.full(len(keep), kind, object),
+                    extra=pd.DataFrame({"firing": keep, "amplitude": amp[keep]}))
+
+
+__all__ = ["SonarParams", "PROV_NAMES", "OUTLIER_KINDS", "simulate", "echo_candidates", "echo_paths",
+           "outlier_readings"]

@@ -4,9 +4,16 @@ outliers, range noise and partial views.
 The paper discusses these limits but never measures them. Each function here returns a
 DataFrame, one row per setting, with every criterion (in pixels) so that a notebook can draw
 the curves; `breakdown` reads off where a curve leaves its baseline.
+
+A `Case` bundles one map-and-reference setting (an experiment via `experiment_case`, or the
+clean synthetic L-shaped room via `synthetic_case`); the `*_curves` / `methods_curve`
+functions run each study on every method of a case, `case_outlier_pool` builds the pool of
+physically simulated outlier readings (`sonar.outlier_readings`), and `alignment_table`
+separates localisation error from mapping error by trimmed ICP (`align.icp`).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable, Iterable
 
 import numpy as np
@@ -51,16 +58,25 @@ def rotation_curve(P, Q, angles_deg, centre, pixel_size: float = 0.01) -> pd.Dat
     return _rows(angles_deg, lambda a: ((P - c) @ rotation(a).T + c, Q), "angle_deg", pixel_size)
 
 
-def sector_curve(P, Q, centre, heading, half_angles_deg, pixel_size: float = 0.01) -> pd.DataFrame:
+def sector_curve(P, Q, centre, heading, half_angles_deg, pixel_size: float = 0.01,
+                 crop_p: bool = False) -> pd.DataFrame:
     """Partial views: Q cropped to a sector of each half-angle about `heading` seen from
-    `centre`, P left whole (the mapping sensor saw more than the reference)."""
+    `centre`, P left whole (the mapping sensor saw more than the reference); with `crop_p`,
+    P is cropped to the same sector (both views "correspond to the same sectoral scan",
+    Section 5)."""
     P, Q = as_points(P, "P"), as_points(Q, "Q")
 
     def pair(half):
-        keep = View(np.asarray([centre], float), np.array([heading]), np.deg2rad(half)).contains(Q)
+        view = View(np.asarray([centre], float), np.array([heading]), np.deg2rad(half))
+        keep = view.contains(Q)
         if not keep.any():
             raise ValueError(f"the sector of half-angle {half} deg holds no point of Q")
-        return P, Q[keep]
+        if not crop_p:
+            return P, Q[keep]
+        keep_p = view.contains(P)
+        if not keep_p.any():
+            raise ValueError(f"the sector of half-angle {half} deg holds no point of P")
+        return P[keep_p], Q[keep]
 
     return _rows(half_angles_deg, pair, "half_angle_deg", pixel_size)
 
@@ -92,11 +108,13 @@ def with_outliers(clean: Readings, outliers: Readings, fraction: float,
 
 
 def method_curve(variants: Iterable[tuple[float, Readings]], method: Callable, reference,
-                 name: str, pixel_size: float = 0.01, **params) -> pd.DataFrame:
-    """Criteria of `method`'s map of each readings variant against `reference` (metres)."""
+                 name: str, pixel_size: float = 0.01, *, q_view: View | None = None,
+                 **params) -> pd.DataFrame:
+    """Criteria of `method`'s map of each readings variant against `reference` (metres);
+    with `q_view`, each map is first cropped to the reference sensor's view (Section 5)."""
     rows = []
     for value, readings in variants:
-        ev = evaluate_map(method(readings, **params), reference, pixel_size)
+        ev = evaluate_map(method(readings, **params), reference, pixel_size, q_view=q_view)
         rows.append({name: value, "n_p": ev.errors.n_p,
                      **{c: getattr(ev.errors, c) for c in COLUMNS}})
     return pd.DataFrame(rows)
@@ -108,3 +126,329 @@ def breakdown(curve: pd.DataFrame, x: str, y: str, factor: float = 2.0, offset: 
     base = float(curve[y].iloc[0])
     over = curve[curve[y] > factor * base + offset]
     return None if over.empty else float(over[x].iloc[0])
+
+
+# ---------------------------------------------------------------------------------------
+# Cases: the experiments' data and a clean synthetic room, ready for the studies
+# ---------------------------------------------------------------------------------------
+
+#: Provenances of a reading that measures a real surface of the scene directly (order-1
+#: specular echo, corner retro-reflection, edge diffraction): the "clean" readings.
+DIRECT = ("specular", "corner", "edge")
+
+#: The clean synthetic map: an L-shaped room outline (metres), 4.0 m x 3.5 m with a 1.5 m x
+#: 1.5 m notch, so that it has five concave corners and one convex (re-entrant) corner.
+L_ROOM = ((0.0, 0.0), (4.0, 0.0), (4.0, 2.0), (2.5, 2.0), (2.5, 3.5), (0.0, 3.5))
+#: The robot's loop in it, 0.8 m from the walls (waypoints; turret faces the way it goes).
+L_ROOM_PATH = ((0.8, 0.8), (3.2, 0.8), (3.2, 1.2), (1.7, 1.2), (1.7, 2.7), (0.8, 2.7), (0.8, 0.8))
+
+
+def clean_readings(readings: Readings) -> Readings:
+    """The readings that heard a direct echo (provenance in `DIRECT`): the base of the outlier
+    and noise studies, so that at zero outliers / zero noise the map holds no outlier."""
+    return readings[readings.echo & np.isin(readings.provenance.astype(str), DIRECT)]
+
+
+def ring_neighbours(readings: Readings, ring_size: int = 16) -> np.ndarray:
+    """(n, 2) rows of each firing's ring neighbours k-1, k+1 fired at the same pose (-1: none),
+    found from `pose_id` and `sensor_id` (what `robot.fire` returns as `neighbours`)."""
+    pose, sens = readings.pose_id, readings.sensor_id
+    if len(readings) and ((pose < 0).any() or (sens < 0).any()):
+        raise ValueError("ring_neighbours: readings need pose_id and sensor_id for every firing")
+    key = pose * ring_size + sens
+    order = np.argsort(key, kind="stable")
+    out = np.full((len(readings), 2), -1)
+    for side, step in ((0, -1), (1, 1)):
+        want = pose * ring_size + (sens + step) % ring_size
+        pos = np.clip(np.searchsorted(key[order], want), 0, max(len(key) - 1, 0))
+        if len(key):
+            hit = key[order][pos] == want
+            out[hit, side] = order[pos][hit]
+    return out
+
+
+def outlier_pool(scene, readings: Readings, rng: np.random.Generator, params=None,
+                 kinds=("multipath", "crosstalk")) -> Readings:
+    """Every physically simulated outlier reading the firings of `readings` could give
+    (`sonar.outlier_readings` of each kind, for every firing, echo or not), concatenated.
+
+    Section 4 of the paper names higher-order reflections and crosstalk as the sources of
+    the outliers of methods 1 and 2; the datasets hold a few hundred at most, this pool
+    holds up to one per firing and kind.
+    """
+    from . import sonar
+
+    params = sonar.SonarParams() if params is None else params
+    nb = ring_neighbours(readings)
+    parts = [sonar.outlier_readings(scene, readings.sensor_xy, readings.los, rng, params, nb, kind)
+             for kind in kinds]
+    return Readings.concat(parts)
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One map-and-reference setting for the Section 5 studies.
+
+    `maps` are the experiment's maps (method -> metres) and `reference` its Q, both already
+    cropped to the common view as `evaluation.evaluate_map` would (the crop of Q to the sonar
+    beams does not depend on the map, so it is done once); `q_view` crops the maps the
+    studies make from new readings. `start` is the robot's start (x, y): the centre of the
+    rotations. `ideal` marks the clean synthetic map (P = the true outline, no sonar).
+    """
+
+    name: str
+    scene: object
+    readings: Readings
+    params: object
+    maps: dict
+    reference: np.ndarray
+    q_view: View | None
+    start: np.ndarray
+    centre: np.ndarray
+    ideal: np.ndarray | None = None
+
+
+def experiment_case(dataset, methods=(1, 2, 3)) -> Case:
+    """The Case of one of the paper's experiments: its maps and reference as Table 1-3 use."""
+    from . import results, sonar
+    from .evaluation import crop_to_common_view
+    from .methods import METHODS
+
+    p_view, q_view = results.sonar_view(dataset), results.laser_view(dataset)
+    Q = results.reference_points(dataset)
+    maps, Qc = {}, None
+    for m in methods:
+        P, Qc, _, _ = crop_to_common_view(METHODS[m](dataset.readings), Q, p_view, q_view)
+        maps[m] = P
+    params = sonar.SonarParams(**dataset.meta["sonar"])
+    return Case(f"experiment {dataset.experiment}", dataset.scene, dataset.readings, params, maps,
+                Qc, q_view, dataset.poses[0, :2].copy(), dataset.poses[:, :2].mean(axis=0))
+
+
+def outline_points(vertices, spacing: float, closed: bool = True) -> np.ndarray:
+    """Points every `spacing` m along a polygon's edges (the first vertex of each edge
+    included), (k, 2) metres."""
+    v = as_points(vertices, "vertices", min_points=2)
+    if spacing <= 0:
+        raise ValueError(f"spacing must be > 0, got {spacing}")
+    ends = np.vstack([v, v[:1]]) if closed else v
+    parts = []
+    for a, b in zip(ends[:-1], ends[1:]):
+        n = max(int(np.ceil(np.linalg.norm(b - a) / spacing)), 1)
+        t = np.arange(n)[:, None] / n
+        parts.append(a + t * (b - a))
+    if not closed:
+        parts.append(ends[-1:])
+    return np.vstack(parts)
+
+
+def synthetic_case(seed: int = 20085, step: float = 0.1, methods=(1, 2, 3)) -> Case:
+    """The clean synthetic map: the L-shaped room `L_ROOM`, painted walls.
+
+    - reference Q (laser-like): the outline every 5 mm with 1 mm isotropic Gaussian noise
+      (the laser's noise at 1 m, `laser.LaserParams`), over the whole outline;
+    - ideal map P: the outline every 1 cm, exact (no sonar): the localisation and
+      partial-view studies on a map with no mapping error at all;
+    - sonar readings: the ring's 16 transducers fired every `step` m along `L_ROOM_PATH`,
+      simulated with the default `SonarParams` (the same physics as the experiments), for
+      the outlier and noise studies; `maps` are the three methods' maps of them.
+    """
+    from . import robot, sonar
+    from .evaluation import crop_to_common_view
+    from .methods import METHODS
+    from .scene import Scene
+
+    rng = np.random.default_rng(seed)
+    spec = [{"kind": "polyline", "points": L_ROOM, "closed": True, "material": "painted_wall",
+             "name": "L-shaped room"}]
+    scene = Scene.from_spec(spec)
+    poses = _path_poses(L_ROOM_PATH, step)
+    f = robot.fire(poses, robot.ALL_SIXTEEN)
+    params = sonar.SonarParams()
+    readings = sonar.simulate(scene, f.sensor_xy, f.los, rng, params, f.neighbours, f.pose_id,
+                              f.sensor_id)
+    Q = outline_points(L_ROOM, 0.005)
+    Q = Q + rng.normal(0.0, 0.001, Q.shape)
+    p_view = View(readings.sensor_xy, readings.los, params.theta0, params.r_max)
+    maps, Qc = {}, None
+    for m in methods:
+        P, Qc, _, _ = crop_to_common_view(METHODS[m](readings), Q, p_view, None)
+        maps[m] = P
+    ideal = outline_points(L_ROOM, 0.01)
+    return Case("synthetic L-room", scene, readings, params, maps, Qc, None, poses[0, :2].copy(),
+                poses[:, :2].mean(axis=0), ideal=ideal)
+
+
+def _path_poses(waypoints, step: float) -> np.ndarray:
+    """Poses every `step` m along a polyline of waypoints, heading along each leg."""
+    w = np.asarray(waypoints, float)
+    out = []
+    for a, b in zip(w[:-1], w[1:]):
+        length = np.linalg.norm(b - a)
+        n = max(int(round(length / step)), 1)
+        t = np.arange(n)[:, None] / n
+        heading = np.arctan2(*(b - a)[::-1])
+        out.append(np.column_stack([a + t * (b - a), np.full(n, heading)]))
+    return np.vstack(out)
+
+
+# ---------------------------------------------------------------------------------------
+# The four studies of Section 5 on a Case, every method at once
+# ---------------------------------------------------------------------------------------
+
+def _map_items(case: Case, methods=None):
+    """(label, map) pairs: the ideal outline for the synthetic case, else each method's map."""
+    if case.ideal is not None:
+        return [("ideal", case.ideal)]
+    return [(m, case.maps[m]) for m in (methods or sorted(case.maps))]
+
+
+def _tagged(case: Case, method, df: pd.DataFrame) -> pd.DataFrame:
+    df = df.copy()
+    df.insert(0, "method", method)
+    df.insert(0, "case", case.name)
+    return df
+
+
+#: Direction of the localisation shift: diagonal, so that walls of both orientations move.
+SHIFT_DIRECTION = (1.0, 1.0)
+
+
+def localisation_curves(case: Case, shifts, angles_deg, methods=None):
+    """Section 5, localisation error: each map translated by `shifts` (m, along
+    `SHIFT_DIRECTION`) and rotated by `angles_deg` about the robot's start, against the
+    reference. Returns (shift curve, rotation curve), long tables with case and method."""
+    sh, ro = [], []
+    for m, P in _map_items(case, methods):
+        sh.append(_tagged(case, m, shift_curve(P, case.reference, shifts, SHIFT_DIRECTION)))
+        ro.append(_tagged(case, m, rotation_curve(P, case.reference, angles_deg, case.start)))
+    return pd.concat(sh, ignore_index=True), pd.concat(ro, ignore_index=True)
+
+
+def relative_shift_curve(case: Case, shifts, a=1, b=3) -> pd.DataFrame:
+    """Section 5, "simultaneously acquired maps compared among themselves": maps `a` and `b`
+    share the same localisation error (both shifted by each shift); their mutual criteria."""
+    u = np.asarray(SHIFT_DIRECTION, float) / np.linalg.norm(SHIFT_DIRECTION)
+    Pa, Pb = case.maps[a], case.maps[b]
+    df = _rows(shifts, lambda s: (Pa + s * u, Pb + s * u), "shift_m", 0.01)
+    return _tagged(case, f"{a} vs {b}", df)
+
+
+def sector_curves(case: Case, half_angles_deg, heading: float = np.pi / 2, methods=None,
+                  crop_p: bool = False) -> pd.DataFrame:
+    """Section 5, partial views: the reference cropped to a sector of each half-angle about
+    `heading` from the centre of the robot's poses; the map whole, or (`crop_p`) cropped to
+    the same sector."""
+    return pd.concat([_tagged(case, m, sector_curve(P, case.reference, case.centre, heading,
+                                                    half_angles_deg, crop_p=crop_p))
+                      for m, P in _map_items(case, methods)], ignore_index=True)
+
+
+def outlier_variants(clean: Readings, pool: Readings, fractions, rng: np.random.Generator):
+    """(fraction, readings) pairs: `clean` with each share of its readings replaced by
+    simulated outlier readings drawn from `pool` (`with_outliers`)."""
+    return [(float(f), with_outliers(clean, pool, f, rng)) for f in fractions]
+
+
+def noise_variants(clean: Readings, sigmas, rng: np.random.Generator):
+    """(sigma, readings) pairs: `clean` with Gaussian range noise of each std (m)."""
+    return [(float(s), noisy_readings(clean, s, rng)) for s in sigmas]
+
+
+def methods_curve(case: Case, variants, name: str, methods=(1, 2, 3)) -> pd.DataFrame:
+    """Every method's map of every readings variant, scored against the case's reference
+    (cropped to the common view as in Tables 1-3); one long table."""
+    from .methods import METHODS
+
+    variants = list(variants)
+    return pd.concat([_tagged(case, m, method_curve(variants, METHODS[m], case.reference, name,
+                                                    q_view=case.q_view))
+                      for m in methods], ignore_index=True)
+
+
+def breakdown_table(curves: pd.DataFrame, x: str, columns=COLUMNS, factor: float = 2.0,
+                    offset: float = 1.0) -> pd.DataFrame:
+    """`breakdown` of each criterion for each (case, method) curve: the first setting where
+    the criterion exceeds factor * (its value at the first setting) + offset pixels; NaN if
+    it never does within the settings."""
+    rows = []
+    for (case, method), g in curves.groupby(["case", "method"], sort=False):
+        g = g.sort_values(x)
+        row = {"case": case, "method": method}
+        for c in columns:
+            b = breakdown(g, x, c, factor, offset)
+            row[c] = np.nan if b is None else b
+        rows.append(row)
+    return pd.DataFrame(rows).set_index(["case", "method"])
+
+
+def slope(curves: pd.DataFrame, x: str, y: str) -> pd.DataFrame:
+    """Least-squares line y = a + b x of each (case, method) curve: slope b and the share of
+    variance it explains, R^2 (R^2 near 1: y grows in proportion to x)."""
+    rows = []
+    for (case, method), g in curves.groupby(["case", "method"], sort=False):
+        xs, ys = g[x].to_numpy(float), g[y].to_numpy(float)
+        b, a = np.polyfit(xs, ys, 1)
+        ss = float(((ys - ys.mean()) ** 2).sum())
+        r2 = 1.0 - float(((ys - a - b * xs) ** 2).sum()) / ss if ss > 0 else 1.0
+        rows.append({"case": case, "method": method, "slope": b, "r2": r2})
+    return pd.DataFrame(rows).set_index(["case", "method"])
+
+
+def aligned_evaluations(case: Case, method, trim: float = 0.2):
+    """One map of a case scored against its reference before and after trimmed ICP
+    (`align.icp` on the cropped metre maps): (Evaluation before, Evaluation after,
+    Alignment). `method` "ideal" takes the synthetic case's ideal map."""
+    from .align import icp
+
+    P = case.ideal if method == "ideal" else case.maps[method]
+    if P is None:
+        raise ValueError(f"{case.name} has no map {method!r}")
+    al = icp(P, case.reference, trim=trim)
+    return evaluate_map(P, case.reference), evaluate_map(al.apply(P), case.reference), al
+
+
+def alignment_table(case: Case, trim: float = 0.2, methods=None) -> pd.DataFrame:
+    """Section 5, how much of a map's error is localisation error: each (cropped, metre) map
+    aligned to the reference by trimmed ICP (`align.icp`), the criteria before and after,
+    and the motion recovered (rotation in degrees, translation in cm)."""
+    rows = []
+    for m, _ in _map_items(case, methods):
+        ev_b, ev_a, al = aligned_evaluations(case, m, trim)
+        before, after = ev_b.errors, ev_a.errors
+        row = {"case": case.name, "method": m, "trim": trim, "rotation_deg": al.angle_deg,
+               "t_x_cm": 100 * al.translation[0], "t_y_cm": 100 * al.translation[1]}
+        for c in COLUMNS:
+            row[f"{c} before"] = getattr(before, c)
+            row[f"{c} after"] = getattr(after, c)
+        rows.append(row)
+    return pd.DataFrame(rows).set_index(["case", "method"])
+
+
+def ranking_stability(curves: pd.DataFrame, x: str, y: str = "e_mean") -> pd.DataFrame:
+    """Section 5, "relative comparisons are less affected": for each case, the methods ranked
+    by `y` at the first setting, and the first setting at which that ranking changes (NaN:
+    never). A ranking that survives a shared localisation error is a relative comparison
+    the error did not spoil."""
+    rows = []
+    for case, g in curves.groupby("case", sort=False):
+        table = g.pivot_table(index=x, columns="method", values=y).sort_index()
+        ranks = [tuple(row.sort_values(kind="stable").index) for _, row in table.iterrows()]
+        changed = [v for v, r in zip(table.index, ranks) if r != ranks[0]]
+        rows.append({"case": case, "ranking at start": " < ".join(map(str, ranks[0])),
+                     f"first {x} where it changes": changed[0] if changed else np.nan})
+    return pd.DataFrame(rows).set_index("case")
+
+
+def case_outlier_pool(case: Case, rng: np.random.Generator) -> tuple[Readings, str]:
+    """The outlier pool of a case's firings: multipath and crosstalk readings
+    (`outlier_pool`); where the scene gives none at all (the bare 90 deg corner of
+    experiment 1 has no non-corner double bounce, and its ring neighbours' beams never share
+    a mirror point), the noise-triggered readings of `sonar.outlier_readings(kind=
+    "erroneous")` instead. Returns (pool, a note saying which)."""
+    pool = outlier_pool(case.scene, case.readings, rng, case.params)
+    if len(pool):
+        counts = {k: int((pool.provenance == k).sum()) for k in ("multipath", "crosstalk")}
+        return pool, ", ".join(f"{v} {k}" for k, v in counts.items())
+    pool = outlier_pool(case.scene, case.readings, rng, case.params, kinds=("erroneous",))
+    return pool, f"no multipath or crosstalk echo at all: {len(pool)} erroneous (noise-triggered)"

@@ -1,0 +1,87 @@
+"""Figures of the Section 5 studies (`tofmap.studies`): each criterion against the setting
+studied, one row of panels per case, one line per method, breakdown points marked."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import COLORS, METHOD_COLORS, new_figure
+from .maps import error_map, mark_worst
+
+#: The criteria drawn, in the paper's order, with their labels.
+CRITERIA = (("e_mean", "E_mean"), ("e_median", "E_median"), ("h_pq", "h(P,Q)"),
+            ("h_qp", "h(Q,P)"), ("hausdorff", "H"))
+
+
+def _colour(method):
+    return METHOD_COLORS.get(method, COLORS["grey"])
+
+
+def _label(method):
+    return f"method {method}" if isinstance(method, (int, np.integer)) else str(method)
+
+
+def criteria_grid(curves, x: str, *, xlabel: str, scale: float = 1.0, breakdowns=None,
+                  title: str | None = None):
+    """Every criterion (columns) against `x` for every case (rows), one line per method.
+
+    Parameters
+    ----------
+    curves : long DataFrame with columns case, method, `x` and the criteria (pixels), as the
+        study functions of `tofmap.studies` return.
+    scale : factor applied to `x` on the axis (e.g. 100 to draw metres as cm).
+    breakdowns : optional DataFrame indexed by (case, method) with one column per criterion
+        (`studies.breakdown_table`); each finite breakdown point is drawn as an open circle.
+    """
+    cases = list(dict.fromkeys(curves["case"]))
+    fig, axes = new_figure("grid", len(cases), len(CRITERIA), squeeze=False)
+    for i, case in enumerate(cases):
+        g = curves[curves["case"] == case]
+        for j, (col, name) in enumerate(CRITERIA):
+            ax = axes[i, j]
+            for method, h in g.groupby("method", sort=False):
+                h = h.sort_values(x)
+                ax.plot(h[x] * scale, h[col], "o-", ms=3, lw=1.2, color=_colour(method),
+                        label=_label(method))
+                if breakdowns is not None and (case, method) in breakdowns.index:
+                    b = breakdowns.loc[(case, method), col]
+                    if np.isfinite(b):
+                        yb = float(h.loc[np.isclose(h[x], b), col].iloc[0])
+                        ax.plot([b * scale], [yb], "o", ms=9, mfc="none", color=_colour(method))
+            if i == 0:
+                ax.set_title(name)
+            if j == 0:
+                ax.set_ylabel(f"{case}\n(pixels)")
+            if i == len(cases) - 1 and j == len(CRITERIA) // 2:
+                ax.set_xlabel(xlabel)
+            ax.set_ylim(bottom=0)
+        axes[i, 0].legend(loc="best", fontsize=7)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def alignment_figure(ev_before, ev_after, *, title: str = ""):
+    """Two panels: a map's pixels coloured by their error before and after its ICP
+    alignment to the reference (grey pixels), the pixel that sets h(P,Q) circled.
+    `ev_before`, `ev_after` are `evaluation.Evaluation`s; drawn in metres."""
+    from ..grid import pixel_centres
+
+    fig, axes = new_figure("wide", 1, 2, sharex=True, sharey=True)
+    vmax = max(ev_before.errors.hausdorff, ev_after.errors.hausdorff, 1e-12)
+    for ax, ev, name in ((axes[0], ev_before, "before"), (axes[1], ev_after, "after")):
+        P, Q = pixel_centres(ev.P, ev.pixel_size), pixel_centres(ev.Q, ev.pixel_size)
+        ax.scatter(Q[:, 0], Q[:, 1], s=1, color=COLORS["grey"], label="reference Q")
+        art = error_map(ax, P, ev.errors.d_p, vmax=vmax, size=10, label="map P")
+        mark_worst(ax, P, ev.errors.d_p, label="sets h(P,Q)")
+        ax.set_title(f"{name} ICP: E_mean {ev.errors.e_mean:.2f} px, "
+                     f"H {ev.errors.hausdorff:.1f} px")
+        ax.set_xlabel("x (m)")
+        ax.legend(loc="best", fontsize=7)
+    axes[0].set_ylabel("y (m)")
+    fig.colorbar(art, ax=axes, label="error (pixels)")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+__all__ = ["CRITERIA", "criteria_grid", "alignment_figure"]
