@@ -113,3 +113,9 @@ def test_shift_raises_e_mean_by_about_delta_on_dense_wall(delta, heading):
     across = abs(shift[1])
     assert e.e_mean == pytest.approx(across, abs=1e-3 + 0.6 * abs(shift[0]) * abs(shift[0]) / 10 + 5e-4)
     assert e.e_mean >= across - 1e-12
+
+
+def test_icp_init_of_wrong_dimension_is_named():
+    Q = room_outline()
+    with pytest.raises(ValueError, match="init: expected a \\(2, 2\\) rotation"):
+        icp(Q, Q, init=(np.eye(3), np.zeros(3)))

@@ -253,3 +253,19 @@ def test_arc_map_rejects_empty_and_echo_free_input():
         arc_map(Readings([[0, 0]], [0], [3.0], echo=[False]))
     with pytest.raises(ValueError, match="Readings"):
         arc_map(np.zeros((3, 4)))
+
+
+def test_arc_map_refuses_absurd_ranges():
+    from tofmap.arcs import arc_map
+    r = Readings(np.zeros((3, 2)), np.zeros(3), np.array([1.0, 2.0, 1e7]))
+    with pytest.raises(ValueError, match="range unit"):
+        arc_map(r)
+
+
+def test_arc_map_uses_the_grid_pixel_rule():
+    # a point on a decimal pixel edge lands in the same pixel as in grid.pixelize
+    from tofmap.arcs import arc_map
+    from tofmap.grid import pixelize
+    r = Readings([[0.0, 0.0]], [0.0], [0.29])
+    uam = arc_map(r, pixel_size=0.01)
+    np.testing.assert_array_equal(uam.pixel_of([[0.29, 0.07]]), pixelize([[0.29, 0.07]]))

@@ -213,3 +213,14 @@ def test_failed_map_run_leaves_an_existing_out_file(tmp_path, capsys):
                      "--out", str(tmp_path / "keep.csv")]) == 2
     assert capsys.readouterr().err.startswith(f"tofmap: error: {log}: atm: ")
     assert (tmp_path / "keep.csv").read_text() == "x,y\n0,0\n"
+
+
+def test_map_that_keeps_no_point_is_one_error_line_with_or_without_out(tmp_path, capsys):
+    path = tmp_path / "one.csv"
+    tofmap_readings = __import__("tofmap").Readings([[0.0, 0.0]], [0.0], [1.0])
+    tofmap_readings.to_csv(path)
+    for extra in ([], ["--out", str(tmp_path / "m.csv")]):
+        assert cli.main(["map", str(path), "--method", "directional", *extra]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "kept no map point" in err
+    assert not (tmp_path / "m.csv").exists()

@@ -248,3 +248,9 @@ def test_match_segments_names_walls():
     b = [(0, 3), (4, 3), (4, 0), (0, 0)]
     lines = [line_fit([(4.02, 0.5), (4.02, 2.5)]), line_fit([(0.5, 0.01), (3.5, 0.01)])]
     np.testing.assert_array_equal(match_segments(lines, a, b), [2, 3])
+
+
+@pytest.mark.parametrize("pts", [[(0, 0), (1, 1), (2, 2), (3, 3)], [(1, 1), (1, 1), (1, 1)]])
+def test_circle_fit_rejects_collinear_points(pts):
+    with pytest.raises(ValueError, match="collinear"):
+        circle_fit(pts)

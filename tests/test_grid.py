@@ -50,8 +50,15 @@ def test_matches_numpy_unique_and_contains_every_point(pts, s):
 
 
 def test_wide_ranges_fall_back_to_row_unique():
-    px = pixelize([(-1e16, 1e16), (1e16, -1e16), (-1e16, 1e16)], 1.0)
+    px = pixelize([(-1e15, 1e15), (1e15, -1e15), (-1e15, 1e15)], 1.0)
     assert len(px) == 2
+    np.testing.assert_array_equal(px, [[-10**15, 10**15], [10**15, -10**15]])
+
+
+@pytest.mark.parametrize("pts,s", [([(1.0, 2.0)], 1e-300), ([(1e17, 0.0), (-1e17, 1.0)], 1.0)])
+def test_indices_that_would_overflow_are_an_error(pts, s):
+    with pytest.raises(ValueError, match="too small for coordinates"):
+        pixelize(pts, s)
 
 
 @pytest.mark.parametrize("s", [0, -0.01, np.nan, np.inf])

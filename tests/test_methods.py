@@ -251,6 +251,8 @@ def test_methods_reject_bad_parameters():
         directional(r, delta=-0.01)
     with pytest.raises(ValueError, match="tau"):
         directional(r, tau=np.nan)
+    with pytest.raises(ValueError, match="tau must be a vote count"):
+        directional(r, tau="a")
     with pytest.raises(ValueError, match="variant"):
         directional(r, variant="median")
 

@@ -44,3 +44,15 @@ def test_concat_and_select():
     r = Readings.concat([sample(), sample()])
     assert len(r) == 6
     assert len(r[r.sensor_id == 0]) == 4
+
+
+def test_echo_column_parsed_strictly(tmp_path):
+    import pandas as pd
+    base = {"sensor_x": [0.0, 0.0, 0.0], "sensor_y": [0.0, 0.0, 0.0], "los_rad": [0.0, 0.0, 0.0],
+            "range_m": [1.0, 2.0, 3.0]}
+    for echo, expected in (([1, 0, 1], [True, False, True]), (["true", "False", "1"], [True, False, True])):
+        r = Readings.from_frame(pd.DataFrame({**base, "echo": echo}))
+        assert list(r.echo) == expected
+    for bad in ([1, float("nan"), 0], [1, 2, 0], ["yes", "no", "1"]):
+        with pytest.raises(ValueError, match="column 'echo' must hold"):
+            Readings.from_frame(pd.DataFrame({**base, "echo": bad}), source="log.csv")

@@ -38,3 +38,8 @@ def test_bad_parameters(kw, msg):
     args = {"half_angle": 0.2, "max_range": 1.0, **kw}
     with pytest.raises(ValueError, match=msg):
         in_sectors([(1, 0)], [(0, 0)], [0.0], args["half_angle"], args["max_range"])
+
+
+def test_per_sector_arrays_of_wrong_shape_are_named():
+    with pytest.raises(ValueError, match="headings: expected a scalar or shape \\(2,\\)"):
+        in_sectors([(1, 0)], [(0, 0), (1, 1)], [0.0, 1.0, 2.0], 0.2)

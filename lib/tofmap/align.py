@@ -128,8 +128,13 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
         inlier_distance = 3 * spacing if spacing > 0 else 1.0
     inlier_distance = positive(inlier_distance, "inlier_distance")
 
-    R, t = (np.eye(d), np.zeros(d)) if init is None else (np.asarray(init[0], float),
-                                                          np.asarray(init[1], float))
+    if init is None:
+        R, t = np.eye(d), np.zeros(d)
+    else:
+        R, t = np.asarray(init[0], float), np.asarray(init[1], float)
+        if R.shape != (d, d) or t.shape != (d,):
+            raise ValueError(f"init: expected a ({d}, {d}) rotation and a ({d},) translation for "
+                             f"{d}-D maps, got shapes {R.shape} and {t.shape}")
     keep_n = max(d + 1, int(np.ceil((1.0 - trim) * len(P))))
     previous = np.inf
     converged = False

@@ -8,7 +8,9 @@ and adds one vote to each pixel an arc passes through, at most once per arc [lit
 al. 2003; Barshan 2007].
 
 Pixel convention (shared with `tofmap.grid`): pixel (i, j) is the square
-[i h, (i + 1) h) x [j h, (j + 1) h) of side h = `pixel_size`, i.e. i = floor(x / h).
+[i h, (i + 1) h) x [j h, (j + 1) h) of side h = `pixel_size`, i.e. i = floor(x / h)
+(`grid.pixel_index`, which rounds x / h to 1e-9 first so that edges land where their
+decimal value says).
 
 Everything is vectorised over arcs: a set of n arcs is three arrays (centres (n, 2),
 radii (n,), line-of-sight angles (n,)) plus the common half-angle theta0.
@@ -20,8 +22,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .beam import THETA0
+from .grid import pixel_index
 from .readings import Readings
 from .validation import positive
+
+#: Most arc samples `arc_map` builds (about 1 GB of working memory): 1e5 readings of 5 m at
+#: 1 cm pixels need 2.2e7. Far more means a unit error (ranges in mm) or absurd ranges.
+MAX_ARC_SAMPLES = 5e7
 
 #: Default pixel size, m: the paper's 1 cm pixels (Section 4).
 PIXEL_SIZE = 0.01
@@ -369,7 +376,7 @@ class ArcMap:
 
     def pixel_of(self, points) -> np.ndarray:
         """Pixel indices (N, 2) of points (N, 2) in metres."""
-        return np.floor(np.asarray(points, dtype=float).reshape(-1, 2) / self.pixel_size).astype(np.int64)
+        return pixel_index(np.asarray(points, dtype=float).reshape(-1, 2), self.pixel_size)
 
     def centres(self, pixels=None) -> np.ndarray:
         """Centres (m) of `pixels` (default: the voted pixels)."""
@@ -426,10 +433,16 @@ def arc_map(readings: Readings, theta0: float = THETA0, pixel_size: float = PIXE
     theta0 = check_theta0(theta0)
     h = positive(pixel_size, "pixel_size")
     r = as_readings(readings, "arc_map")
+    n_samples = float(np.sum(np.ceil(2 * theta0 * r.range / h) + 1))
+    if n_samples > MAX_ARC_SAMPLES:
+        raise ValueError(
+            f"arc_map: the arcs would need {n_samples:.3g} samples (ranges up to "
+            f"{r.range.max():.3g} m at pixel_size {h} m); more than {MAX_ARC_SAMPLES:.0e}. "
+            "Check the range unit, or use larger pixels")
     # Samples at most one pixel apart: consecutive samples then differ by at most one pixel
     # index in x and in y, i.e. fall in the same or 8-adjacent pixels (no gaps).
     arc_id, _, pts = arc_samples(r.sensor_xy, r.range, r.los, theta0, spacing=h)
-    pix = np.floor(pts / h).astype(np.int64)
+    pix = pixel_index(pts, h)
     lo = pix.min(axis=0)
     ny = int(pix[:, 1].max() - lo[1] + 1)
     pkey = (pix[:, 0] - lo[0]) * ny + (pix[:, 1] - lo[1])

@@ -319,6 +319,10 @@ def cmd_map(args) -> int:
         points = method(readings, **params)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{path}: {args.method}: {exc}") from None
+    if not len(points):
+        # an empty map is a result, but not a map file: say so the same way with or without --out
+        raise ValueError(f"{path}: {args.method} kept no map point from {len(readings)} readings"
+                         " (e.g. no arc reached the vote threshold)")
     if args.out:
         io.write_map(args.out, points)
         print(f"{args.method}: {len(points)} map points from {len(readings)} readings -> {args.out}")

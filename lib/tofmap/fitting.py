@@ -183,6 +183,12 @@ def circle_fit(points) -> CircleFit:
     if pts.shape[1] != 2:
         raise ValueError("circle_fit works on 2-D points")
     x, y = pts[:, 0], pts[:, 1]
+    # collinear (or coincident) points fix no circle: the spread across their principal
+    # axis vanishes relative to the spread along it
+    sv = np.linalg.svd(pts - pts.mean(axis=0), compute_uv=False)
+    if sv[0] == 0 or sv[-1] <= 1e-9 * sv[0]:
+        raise ValueError(f"circle_fit: the {len(pts)} points are collinear (or coincide); "
+                         "they fix no circle")
     A = np.column_stack([x, y, np.ones_like(x)])
     sol, *_ = np.linalg.lstsq(A, x**2 + y**2, rcond=None)
     c0 = sol[:2] / 2

@@ -28,11 +28,29 @@ def pixelize(points, pixel_size: float = 0.01) -> np.ndarray:
         Distinct pixel indices, sorted lexicographically (a deterministic order).
     """
     pts = as_points(points, "points")
+    return _unique_rows(pixel_index(pts, pixel_size))
+
+
+#: Largest pixel index magnitude accepted: int64 with room for the key packing below.
+MAX_INDEX = 2.0**52
+
+
+def pixel_index(points, pixel_size: float = 0.01) -> np.ndarray:
+    """The pixel index of every point (no deduplication): the one pixel rule of the project,
+    used by `pixelize`, the arc map and the map writers.
+
+    Rounds before flooring, so that a point on a pixel edge (0.29 m / 0.01 m evaluates to
+    28.999999999999996) lands in the pixel its decimal value names. Raises ValueError when
+    an index would not fit exactly in an integer (a tiny pixel or huge coordinates).
+    """
+    pts = np.asarray(points, dtype=np.float64)
     s = positive(pixel_size, "pixel_size")
-    # Round before flooring so that a point on a pixel edge (0.29 m / 0.01 m evaluates to
-    # 28.999999999999996) lands in the pixel the decimal value names.
-    idx = np.floor(np.round(pts / s, 9)).astype(np.int64)
-    return _unique_rows(idx)
+    scaled = pts / s
+    if pts.size and not np.abs(scaled).max() < MAX_INDEX:
+        raise ValueError(
+            f"pixel_size {pixel_size!r} is too small for coordinates up to "
+            f"{np.abs(pts).max():.3g}: pixel indices would exceed 2^52")
+    return np.floor(np.round(scaled, 9)).astype(np.int64)
 
 
 def pixel_centres(pixels, pixel_size: float = 0.01) -> np.ndarray:

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .grid import pixel_index
 from .validation import as_points, positive
 
 #: Map formats by name, and the extensions that select them.
@@ -463,7 +464,7 @@ def write_ros_map(path, points, resolution: float = 0.05, margin: int = 1,
         # rounded so the YAML reads cleanly; the grid stays the same to 1e-12 m
         origin = np.round((np.floor(P.min(axis=0) / resolution) - margin) * resolution, 12)
     origin = np.asarray(origin, dtype=float)
-    ij = np.floor((P - origin) / resolution + 1e-9).astype(np.int64)
+    ij = pixel_index(P - origin, resolution)
     if (ij < 0).any():
         raise ValueError(f"{path}: some points lie below or left of the origin {origin.tolist()}")
     width, height = (ij.max(axis=0) + 1 + margin)

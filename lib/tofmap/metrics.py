@@ -42,6 +42,14 @@ except ImportError:  # pragma: no cover - depends on the environment
 from .align import icp
 from .validation import as_point_pair, positive
 
+def _check_fraction(f) -> float:
+    """The rank fraction f of the partial Hausdorff distance, in (0, 1]."""
+    f = positive(f, "f")
+    if f > 1:
+        raise ValueError(f"f must lie in (0, 1], got {f}")
+    return f
+
+
 #: Scalar fields of `MapErrors`, in table order.
 CRITERIA = ("minimin", "e_mean", "e_median", "h_pq", "h_qp", "hausdorff")
 
@@ -182,9 +190,7 @@ class MapErrors:
 
     def partial_hausdorff(self, f: float = 0.5) -> float:
         """Huttenlocher's partial h(P, Q): the K-th ranked d_p, K = max(1, ceil(f N1))."""
-        f = positive(f, "f")
-        if f > 1:
-            raise ValueError(f"f must lie in (0, 1], got {f}")
+        f = _check_fraction(f)
         k = max(1, int(np.ceil(f * self.n_p - 1e-12)))
         return float(np.partition(self.d_p, k - 1)[k - 1])
 
@@ -305,9 +311,7 @@ def partial_hausdorff(P, Q, f: float = 0.5) -> float:
     The K-th ranked value of d_p (ascending), K = max(1, ceil(f N1)), f in (0, 1]. f = 1 gives
     h(P, Q); f = 0.5 gives the lower median of d_p, the robust half of E_median.
     """
-    f = positive(f, "f")
-    if f > 1:
-        raise ValueError(f"f must lie in (0, 1], got {f}")
+    _check_fraction(f)  # before the neighbour search: a bad f costs nothing
     return compare(P, Q).partial_hausdorff(f)
 
 

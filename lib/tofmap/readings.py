@@ -26,6 +26,21 @@ CSV_COLUMNS = ("sensor_x", "sensor_y", "los_rad", "range_m")
 _OPTIONAL = ("echo", "pose_id", "sensor_id", "provenance")
 
 
+def _parse_echo(values, source: str) -> np.ndarray:
+    """The `echo` column as booleans: 1/0, true/false (any case); anything else (NaN, 2,
+    "yes") is an error rather than a guess."""
+    text = np.char.lower(np.asarray(values).astype(str))
+    text = np.char.strip(text)
+    true = np.isin(text, ("1", "1.0", "true"))
+    false = np.isin(text, ("0", "0.0", "false"))
+    bad = ~(true | false)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{source}: column 'echo' must hold 1/0 or true/false, got "
+                         f"{np.asarray(values)[i]!r} at row {i}")
+    return true
+
+
 @dataclass(frozen=True, eq=False)
 class Readings:
     """Sonar readings in a world frame, one row each.
@@ -182,9 +197,7 @@ class Readings:
                 raise ValueError(f"{source}: column {c!r} has non-numeric values")
         opt = {c: df[c].to_numpy() for c in _OPTIONAL if c in df.columns}
         if "echo" in opt:
-            opt["echo"] = opt["echo"].astype(str) if opt["echo"].dtype == object else opt["echo"]
-            if opt["echo"].dtype.kind in "US":
-                opt["echo"] = np.isin(np.char.lower(opt["echo"].astype(str)), ("1", "true"))
+            opt["echo"] = _parse_echo(opt["echo"], source)
         rest = [c for c in df.columns if c not in CSV_COLUMNS + _OPTIONAL]
         try:
             return cls(df[["sensor_x", "sensor_y"]].to_numpy(float), df["los_rad"].to_numpy(float),

@@ -40,9 +40,17 @@ def in_sectors(points, origins, headings, half_angle, max_range=np.inf,
     if X.shape[1] != 2 or O.shape[1] != 2:
         raise ValueError("in_sectors works on 2-D points and origins")
     K = len(O)
-    h = np.broadcast_to(np.asarray(headings, float), (K,))
-    half = np.broadcast_to(np.asarray(half_angle, float), (K,))
-    rmax = np.broadcast_to(np.asarray(max_range, float), (K,))
+
+    def per_sector(value, name):
+        arr = np.asarray(value, float)
+        if arr.ndim > 1 or (arr.ndim == 1 and arr.shape != (K,)):
+            raise ValueError(f"{name}: expected a scalar or shape ({K},) (one per origin), "
+                             f"got shape {arr.shape}")
+        return np.broadcast_to(arr, (K,))
+
+    h = per_sector(headings, "headings")
+    half = per_sector(half_angle, "half_angle")
+    rmax = per_sector(max_range, "max_range")
     if not np.isfinite(h).all():
         raise ValueError("headings must be finite")
     if not ((half > 0) & (half <= np.pi)).all():

@@ -21,12 +21,15 @@ from ..beam import THETA0
 from ..readings import Readings
 from ..validation import positive
 
-#: Default transversality threshold, rad (15 deg) [recon]. Arcs from neighbouring poses of
-#: one sensor seeing the same wall cross at small angles (about the angle their lines of
-#: sight differ by, a few degrees); such near-tangent crossings are ill-conditioned (a
-#: millimetre of range noise moves them centimetres along the arcs) and are what Choset et
-#: al. exclude. 15 deg keeps crossings of arcs seen from clearly different directions
-#: (neighbouring sensors of the ring are 22.5 deg apart) and rejects the grazing ones.
+#: Default transversality threshold, rad (15 deg) [recon]. Two arcs cross at the angle that
+#: their two transducer positions subtend at the crossing point, roughly baseline / range:
+#: neighbouring transducers of the ring (9 cm apart) seeing a surface 0.8 m away cross at
+#: about 7 deg, while poses that the robot's motion puts tens of centimetres apart cross
+#: steeply. A crossing is ill-conditioned when the angle is small: a range error sigma moves
+#: it along the arcs by about sigma / sin(gamma), 4 sigma at 15 deg but 11 sigma at 5 deg.
+#: Choset et al. keep only transversal crossings (the value was not found; this conditioning
+#: argument is our reading of why); 15 deg keeps the crossings located to a few centimetres
+#: from a 1 cm range error and rejects the near-tangent ones.
 GAMMA_MIN = np.deg2rad(15.0)
 
 

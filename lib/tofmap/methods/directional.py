@@ -116,7 +116,10 @@ def directional(readings: Readings, theta0: float = THETA0, delta: float = DELTA
     """
     theta0 = check_theta0(theta0)
     h = positive(pixel_size, "pixel_size")
-    tau_f = float(tau)
+    try:
+        tau_f = float(tau)
+    except (TypeError, ValueError):
+        raise ValueError(f"tau must be a vote count (a number), got {tau!r}") from None
     if not np.isfinite(tau_f) or tau_f < 0:
         raise ValueError(f"tau must be a finite vote count >= 0, got {tau!r}")
     if variant not in VARIANTS:
