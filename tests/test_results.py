@@ -68,3 +68,14 @@ def test_outliers_by_provenance_counts_every_echo_in_view(exp1):
     in_view = results.laser_view(exp1.dataset).contains(echoes.los_points)
     assert o["readings"].sum() == in_view.sum()
     assert o.loc["specular", "max_px"] < 2     # specular echoes of a plane land on it
+
+
+def test_artifacts_by_method_counts_far_pixels(exp1):
+    a = results.artifacts_by_method(exp1, threshold_px=5)
+    for m, label in results.METHOD_LABELS.items():
+        e = exp1.evaluations[m].errors
+        assert a.loc[label, "beyond 5 px"] == int((e.d_p > 5).sum())
+        mech = [c for c in a.columns if c not in ("map pixels", "beyond 5 px", "share")]
+        assert a.loc[label, mech].sum() == a.loc[label, "beyond 5 px"]
+    # point marking's far points in the corner run: corner echoes and erroneous readings only
+    assert set(c for c in mech if a.loc[results.METHOD_LABELS[1], c] > 0) <= {"corner", "erroneous"}

@@ -216,3 +216,28 @@ def error_terms(result: ExperimentResult) -> pd.DataFrame:
                                   "mean d_P (P to Q)": e.mean_pq, "mean d_Q (Q to P)": e.mean_qp,
                                   "E_mean": e.e_mean, "map points outside the laser view": ev.dropped_p}
     return pd.DataFrame(rows).T
+
+
+def artifacts_by_method(result: ExperimentResult, threshold_px: float = 5.0) -> pd.DataFrame:
+    """Per method: how many of its map pixels lie more than `threshold_px` from the reference
+    (its artifacts), and the mechanism of the echo behind each, attributed to the nearest
+    line-of-sight point of an echo (exact for methods 1 and 3, whose points lie on lines of
+    sight; approximate for ATM, whose points lie on arcs)."""
+    from scipy.spatial import cKDTree
+
+    from .grid import pixel_centres
+
+    echoes = result.dataset.readings.echoes()
+    tree = cKDTree(echoes.los_points)
+    rows = {}
+    for m, ev in result.evaluations.items():
+        far = ev.errors.d_p > threshold_px
+        prov = echoes.provenance[tree.query(pixel_centres(ev.P[far], ev.pixel_size))[1]]
+        row = {"map pixels": ev.errors.n_p, f"beyond {threshold_px:g} px": int(far.sum()),
+               "share": float(far.mean())}
+        row.update({p: int((prov == p).sum()) for p in np.unique(prov.astype(str))})
+        rows[METHOD_LABELS[m]] = row
+    out = pd.DataFrame(rows).T.fillna(0)
+    counts = [c for c in out.columns if c != "share"]
+    out[counts] = out[counts].astype(int)
+    return out
