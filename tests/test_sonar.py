@@ -155,3 +155,78 @@ def test_echo_paths_lists_the_first_echo_first():
 
 def test_theta0_used_by_simulator_matches_beam():
     assert EXACT.theta0 == pytest.approx(beam.THETA0)
+
+
+# -- the listening window: one detector (`sonar._detect`) for every path -----------------
+
+def test_echo_after_listening_window_is_no_echo():
+    # a wall at 8 m is loud enough (the threshold is set for 10.7 m) but heard after r_max
+    r = fire([seg((-3, 8.0), (3, 8.0))], (0, 0), np.pi / 2)
+    assert not r.echo[0] and r.provenance[0] == "none"
+    assert r.range[0] == EXACT.r_max and r.extra.amplitude[0] == 0
+
+
+def test_echo_just_inside_listening_window_is_heard():
+    r = fire([seg((-3, 6.4), (3, 6.4))], (0, 0), np.pi / 2)
+    assert r.echo[0] and r.provenance[0] == "specular"
+    assert r.range[0] == pytest.approx(6.4, abs=2e-4)
+
+
+def test_crosstalk_after_listening_window_is_no_echo():
+    # both sensors face a wall at 8 m: own and crosstalk echoes all come after the window
+    p = sonar.SonarParams(timing_noise=0, rise_time=0, error_rate=0, crosstalk_rate=1.0)
+    xy = np.array([[0.0, 0.0], [0.2, 0.0]])
+    r = fire([seg((-3, 8.0), (3, 8.0))], xy, [np.pi / 2, np.pi / 2], p, neighbours=[[1, -1], [0, -1]])
+    assert not r.echo.any() and set(r.provenance) == {"none"}
+
+
+def test_simulate_reports_the_first_echo_heard_in_the_window_as_echo_paths_does():
+    # firings in a big room, walls from 0.1 m to 9 m away: every reading is echo_paths' first
+    # heard row (blanked and late echoes skipped), or no echo when no row is heard
+    spec = [seg((-9, 0.0), (9, 0.0)), seg((-9, 9.0), (9, 9.0)), seg((9.0, 0), (9.0, 9)),
+            seg((-9.0, 0), (-9.0, 9))]
+    sc = Scene.from_spec(spec)
+    n = 150
+    rng = np.random.default_rng(1)
+    xy = np.column_stack([rng.uniform(-8.9, 8.9, n), rng.uniform(0.1, 8.9, n)])
+    los = rng.integers(0, 4, n) * np.pi / 2 + np.radians(rng.uniform(-10, 10, n))   # near a normal
+    p = sonar.SonarParams(timing_noise=0.0, crosstalk_rate=0.0, error_rate=0.0)
+    r = sonar.simulate(sc, xy, los, np.random.default_rng(2), p)
+    late = 0
+    for i in range(n):
+        df = sonar.echo_paths(sc, xy[i], los[i], p)
+        late += bool(len(df) and not df["heard"].any())
+        if len(df) and df.loc[0, "heard"]:
+            assert r.echo[i] and r.range[i] == df.loc[0, "t_det_range_m"]
+            assert r.provenance[i] == df.loc[0, "provenance"]
+        else:
+            assert not r.echo[i] and r.range[i] == p.r_max and r.provenance[i] == "none"
+    assert late > 10 and r.echo.sum() > 50
+
+
+def test_detect_window_bounds():
+    p = sonar.SonarParams(rise_time=0.0)
+    L = 2 * np.array([0.1, p.r_min + 1e-9, 3.0, p.r_max - 1e-9, 6.6])
+    _, r, heard = sonar._detect(L, np.ones(5), p)
+    np.testing.assert_allclose(r, L / 2)
+    assert list(heard) == [False, True, True, True, False]
+    _, _, weak = sonar._detect(L, np.full(5, p.threshold / 2), p)
+    assert not weak.any()
+
+
+def test_echo_paths_marks_echoes_after_the_window():
+    df = sonar.echo_paths(Scene.from_spec([seg((-3, 8.0), (3, 8.0))]), (0, 0), np.pi / 2, EXACT)
+    assert len(df) and not df["heard"].any()
+    assert df.loc[0, "t_det_range_m"] == pytest.approx(8.0, abs=1e-4)
+
+
+def test_echo_paths_first_heard_row_is_what_simulate_reports():
+    # a near wall inside the blanking distance and a far one behind a gap in it
+    spec = [seg((-2, 0.1), (-0.01, 0.1)), seg((0.01, 0.1), (2, 0.1)), seg((-3, 1.2), (3, 1.2))]
+    p = sonar.SonarParams(timing_noise=0.0, crosstalk_rate=0.0, error_rate=0.0)
+    df = sonar.echo_paths(Scene.from_spec(spec), (0, 0), np.pi / 2, p)
+    assert not df["heard"].all()                 # the near wall's echoes are blanked
+    r = fire(spec, (0, 0), np.pi / 2, p)
+    assert df.loc[0, "heard"] and r.echo[0]
+    assert df.loc[0, "t_det_range_m"] == r.range[0]
+    assert df.loc[0, "provenance"] == r.provenance[0]

@@ -105,3 +105,22 @@ def test_bad_arguments_raise():
         sonar.outlier_readings(scene, [(0, 0)], [0.0], rng, kind="crosstalk")
     with pytest.raises(ValueError, match="rng"):
         sonar.outlier_readings(scene, [(0, 0)], [0.0], 0)
+
+
+def folded(wall_y):
+    """A 45 deg mirror at 1 m folds the beam onto a wall: order-3 echo at range wall_y + 1."""
+    return Scene.from_spec([seg((0.5, -0.5), (1.5, 0.5)), seg((-1, wall_y), (3, wall_y))])
+
+
+@pytest.mark.parametrize("wall_y, heard", [(4.0, True), (6.0, False)])
+def test_simulate_and_outlier_readings_agree_on_the_listening_window(wall_y, heard):
+    xy, los = np.zeros((1, 2)), np.zeros(1)
+    direct = sonar.simulate(folded(wall_y), xy, los, np.random.default_rng(0), EXACT)
+    mp = sonar.outlier_readings(folded(wall_y), xy, los, np.random.default_rng(0), EXACT,
+                                kind="multipath")
+    assert direct.echo[0] == heard and len(mp) == int(heard)
+    if heard:
+        assert direct.provenance[0] == "multipath" and direct.range[0] == mp.range[0]
+        assert direct.range[0] == pytest.approx(wall_y + 1.0, abs=2e-4)
+    else:
+        assert direct.provenance[0] == "none"     # not a phantom reading at r_max

@@ -180,3 +180,26 @@ def test_synthetic_case_ideal_map_is_clean():
     ev = studies.aligned_evaluations(c, "ideal")[0]
     assert ev.errors.e_mean < 1 and ev.errors.hausdorff <= 2
     assert set(c.maps) == {1, 2, 3} and len(studies.clean_readings(c.readings)) > 100
+
+
+def test_synthetic_room_corners_are_direct_echoes_not_multipath():
+    # the L-room is one closed polyline: its concave corners answer with corner echoes,
+    # which are clean readings, never in the multipath outlier pool
+    c = studies.synthetic_case()
+    prov = c.readings.provenance.astype(str)
+    assert (prov == "corner").sum() > 100
+    clean = studies.clean_readings(c.readings)
+    assert (clean.provenance == "corner").sum() == (prov == "corner").sum()
+    pool = studies.outlier_pool(c.scene, c.readings, np.random.default_rng(0), c.params)
+    mp = pool[pool.provenance == "multipath"]
+    firing = mp.extra["firing"].to_numpy()
+    # a multipath outlier is never the corner echo its firing heard
+    heard_corner = prov[firing] == "corner"
+    assert not np.any(np.abs(mp.range[heard_corner] - c.readings.range[firing][heard_corner]) < 1e-3)
+
+
+def test_feasible_fractions_are_those_the_pool_can_supply():
+    clean = Readings(np.zeros((100, 2)), np.zeros(100), np.ones(100))
+    pool = Readings(np.zeros((30, 2)), np.zeros(30), np.ones(30))
+    assert studies.feasible_fractions(clean, pool, [0.0, 0.1, 0.3, 0.31, 0.4]) == [0.0, 0.1, 0.3]
+    studies.with_outliers(clean, pool, 0.3, np.random.default_rng(0))     # the largest one works

@@ -99,7 +99,8 @@ class Scene:
     two ends (equal for straight walls, interpolated for sampled curves, which gives
     smooth reflections); `kappa[i]` their curvature as seen from the left side (> 0
     convex). Circles are solid (seen from outside, curvature 1/R). `edges` are the points
-    that diffract (free ends of walls and curves, listed convex corners).
+    that diffract (free ends of walls and curves, listed convex corners). `seg_smooth[i]`
+    marks the samples of a smooth curve: their joints are not corners (`adjacent`).
     """
 
     p0: np.ndarray
@@ -109,6 +110,7 @@ class Scene:
     kappa: np.ndarray
     seg_material: np.ndarray
     seg_surface: np.ndarray
+    seg_smooth: np.ndarray
     centres: np.ndarray
     radii: np.ndarray
     circ_material: np.ndarray
@@ -136,7 +138,7 @@ class Scene:
         """
         curve_spacing = positive(curve_spacing, "curve_spacing")
         mats, mat_index = [], {}
-        segs = {k: [] for k in ("p0", "p1", "n0", "n1", "kappa", "mat", "surf")}
+        segs = {k: [] for k in ("p0", "p1", "n0", "n1", "kappa", "mat", "surf", "smooth")}
         circ = {k: [] for k in ("c", "r", "mat", "surf")}
         edges, edge_surf, names = [], [], []
 
@@ -164,6 +166,7 @@ class Scene:
             segs["p0"].append(p0); segs["p1"].append(p1); segs["n0"].append(n0)
             segs["n1"].append(n1); segs["kappa"].append(kap)
             segs["mat"].append(np.full(len(e), mi)); segs["surf"].append(np.full(len(e), sid))
+            segs["smooth"].append(np.full(len(e), smooth))
 
         for item in spec:
             kind = item.get("kind")
@@ -220,7 +223,7 @@ class Scene:
         edge_surf = np.array([s for s, k in zip(edge_surf, keep) if k], int)
         return cls(p_all, q_all, cat(segs["n0"], (0, 2)), cat(segs["n1"], (0, 2)),
                    cat(segs["kappa"], (0,)), cat(segs["mat"], (0,)).astype(int),
-                   cat(segs["surf"], (0,)).astype(int),
+                   cat(segs["surf"], (0,)).astype(int), cat(segs["smooth"], (0,)).astype(bool),
                    np.array(circ["c"], float).reshape(-1, 2), np.array(circ["r"], float),
                    np.array(circ["mat"], int), np.array(circ["surf"], int),
                    edges, edge_surf, tuple(mats), tuple(names), tuple(spec))
@@ -370,18 +373,25 @@ class Scene:
         return out
 
     def adjacent(self, prim_a, prim_b) -> np.ndarray:
-        """True where segments prim_a[k] and prim_b[k] of different surfaces share an end
-        point: a concave joint (corner), whose double bounce is a corner echo."""
+        """True where segments prim_a[k] and prim_b[k] meet at a joint: they share an end
+        point, as the walls of a corner do, whether the walls are separate surfaces or the
+        pieces of one polyline (a room drawn as one closed polyline has corners too). The
+        double bounce of such a pair is a corner echo. Consecutive samples of one smooth
+        `curve` share end points too but are no corner (the curve has no kink there), so
+        they are excluded.
+        """
         prim_a, prim_b = np.asarray(prim_a), np.asarray(prim_b)
         S = len(self.p0)
-        ok = (prim_a >= 0) & (prim_b >= 0) & (prim_a < S) & (prim_b < S)
-        ia, ib = np.where(ok, prim_a, 0), np.where(ok, prim_b, 0)
         if S == 0:
             return np.zeros(len(prim_a), bool)
+        ok = (prim_a >= 0) & (prim_b >= 0) & (prim_a < S) & (prim_b < S) & (prim_a != prim_b)
+        ia, ib = np.where(ok, prim_a, 0), np.where(ok, prim_b, 0)
         ends_a = np.stack([self.p0[ia], self.p1[ia]], 1)
         ends_b = np.stack([self.p0[ib], self.p1[ib]], 1)
         dist = np.linalg.norm(ends_a[:, :, None, :] - ends_b[:, None, :, :], axis=-1).min(axis=(1, 2))
-        return ok & (dist < 1e-9) & (self.seg_surface[ia] != self.seg_surface[ib])
+        smooth = ((self.seg_surface[ia] == self.seg_surface[ib])
+                  & self.seg_smooth[ia] & self.seg_smooth[ib])
+        return ok & (dist < 1e-9) & ~smooth
 
     def outline(self):
         """Line pieces and circles for drawing: (list of (k, 2) arrays, list of (centre, R))."""

@@ -20,12 +20,14 @@ Design of methods.md section 3 [lit + recon]. Per firing of transducer j:
 4. diffracting edges (free ends, convex corners) add weak point echoes;
 5. the detector fires at the first candidate time t = L / c + t_rise * threshold / a over
    candidates with a >= threshold (weak echoes cross the threshold later on the rising
-   envelope); Gaussian timing noise is added; r = c t0 / 2;
+   envelope), plus Gaussian timing noise; r = c t / 2. It listens only from the end of the
+   blanking time to the end of the listening window: an echo detected at r < r_min or
+   r > r_max is not heard (`_detect`, the one place where this is decided);
 6. crosstalk: with probability `crosstalk_rate` a ring neighbour's pulse is in the air at
    the same time and its bistatic echoes (s_i -> hit -> s_j) compete for the first arrival;
 7. erroneous readings: with probability `error_rate` the detector is triggered by noise at
    a uniformly random time in the listening window;
-8. nothing above threshold -> no echo (range = r_max, `echo = False`).
+8. nothing above threshold in the window -> no echo (range = r_max, `echo = False`).
 
 Every random draw comes from the one `numpy.random.Generator` passed in, always the same
 number of draws per firing, so that data are reproducible.
@@ -59,7 +61,8 @@ class SonarParams:
         The Nomad Sensus 200 / Polaroid ranging module blanks the receiver while the
         transducer rings after transmission: nothing closer than 6 in is reported.
     r_max : 6.48 m
-        The Sensus 200 reports 6 to 255 in; "no echo" returns this range.
+        The Sensus 200 reports 6 to 255 in; "no echo" returns this range. It is the end of
+        the listening window: an echo detected later is not heard, however strong.
     temperature_c : 20
         Laboratory air; sets c (beam.speed_of_sound) and theta0.
     absorption_db_per_m : 1.6
@@ -311,21 +314,57 @@ def _edge_candidates(scene, tx_xy, tx_los, rx_xy, rx_los, params, out, paths):
         out["vertices"] += [np.array([tx_xy[f[q]], e[q], rx_xy[f[q]]]) for q in idx]
 
 
-def _first_arrival(cand, n, params, delay=0.0):
-    """Per firing: detection time of the first candidate over threshold, its kind, amplitude."""
+def _detect(length, amplitude, params, delay=0.0, noise=0.0):
+    """The detector (step 5): when it fires on an echo, the range it reports, and whether it
+    hears the echo at all. Every path from candidates to readings goes through here.
+
+    Parameters
+    ----------
+    length, amplitude : arrays
+        Acoustic path (m) and amplitude of each candidate echo.
+    params : SonarParams
+    delay : float, s
+        Firing time of the transmitter relative to the receiver (crosstalk).
+    noise : float or array, s
+        Timing noise of the firing each candidate belongs to.
+
+    Returns
+    -------
+    t : detection time without noise, L / c - delay + t_rise * threshold / a (s): weak echoes
+        cross the threshold later on the rising envelope;
+    r : the range reported, c (t + noise) / 2 (m);
+    heard : amplitude >= threshold and r_min <= r <= r_max: the receiver is blanked while the
+        transducer rings, and stops listening at the end of the window (the Sensus 200
+        reports nothing beyond r_max).
+    """
     c = params.c
+    length, amplitude = np.asarray(length, float), np.asarray(amplitude, float)
+    with np.errstate(divide="ignore"):
+        t = length / c - delay + params.rise_time * params.threshold / amplitude
+    r = c * (t + noise) / 2.0
+    heard = (amplitude >= params.threshold) & (r >= params.r_min) & (r <= params.r_max)
+    return t, r, heard
+
+
+def _first_arrival(cand, n, params, delay=0.0, noise=None):
+    """Per firing: the first candidate the detector hears (`_detect`): its detection time
+    (inf: nothing heard), reported range (inf: nothing heard), kind and amplitude. `noise`
+    is each firing's timing noise (s), the same for all of its candidates."""
     t_det = np.full(n, np.inf)
+    r_det = np.full(n, np.inf)
     kind = np.full(n, _NONE)
     amp = np.zeros(n)
+    noise = np.zeros(n) if noise is None else np.asarray(noise, float)
     if len(cand["firing"]):
-        t = cand["length"] / c - delay + params.rise_time * params.threshold / cand["amplitude"]
-        ok = t * c / 2 >= params.r_min           # echoes inside the blanking time are lost
-        f, t, k, a = cand["firing"][ok], t[ok], cand["kind"][ok], cand["amplitude"][ok]
+        f = cand["firing"]
+        t, r, ok = _detect(cand["length"], cand["amplitude"], params, delay, noise[f])
+        f, t, r, k, a = f[ok], t[ok], r[ok], cand["kind"][ok], cand["amplitude"][ok]
         order = np.lexsort((t, f))
-        f, t, k, a = f[order], t[order], k[order], a[order]
+        f, t, r, k, a = f[order], t[order], r[order], k[order], a[order]
         first = np.r_[True, f[1:] != f[:-1]] if len(f) else np.zeros(0, bool)
-        t_det[f[first]], kind[f[first]], amp[f[first]] = t[first], k[first], a[first]
-    return t_det, kind, amp
+        t_det[f[first]], r_det[f[first]] = t[first], r[first]
+        kind[f[first]], amp[f[first]] = k[first], a[first]
+    return t_det, r_det, kind, amp
 
 
 def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: SonarParams = SonarParams(),
@@ -359,7 +398,6 @@ def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: Son
     n = len(sensor_xy)
     if los.shape != (n,):
         raise ValueError(f"simulate: los must have shape ({n},), got {los.shape}")
-    c = params.c
     # draws, a fixed number per firing whatever happens, so streams stay aligned
     noise = rng.normal(0.0, params.timing_noise, n)
     xt_event = rng.random(n) < params.crosstalk_rate
@@ -368,7 +406,7 @@ def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: Son
     err_range = rng.uniform(params.r_min, params.r_max, n)
 
     own = echo_candidates(scene, sensor_xy, los, sensor_xy, los, params)
-    t_det, kind, amp = _first_arrival(own, n, params)
+    t_det, r_det, kind, amp = _first_arrival(own, n, params, noise=noise)
 
     if neighbours is not None and n:
         nb = np.asarray(neighbours, int).reshape(n, -1)
@@ -380,13 +418,14 @@ def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: Son
         if len(rows):
             cand = echo_candidates(scene, sensor_xy[partner[rows]], los[partner[rows]],
                                    sensor_xy[rows], los[rows], params)
-            tx_t, _, tx_a = _first_arrival(cand, len(rows), params, params.crosstalk_delay)
+            tx_t, tx_r, _, tx_a = _first_arrival(cand, len(rows), params, params.crosstalk_delay,
+                                                 noise[rows])
             win = tx_t < t_det[rows]
-            t_det[rows[win]], kind[rows[win]], amp[rows[win]] = tx_t[win], _XTALK, tx_a[win]
+            t_det[rows[win]], r_det[rows[win]] = tx_t[win], tx_r[win]
+            kind[rows[win]], amp[rows[win]] = _XTALK, tx_a[win]
 
-    echo = np.isfinite(t_det)
-    rng_m = np.where(echo, c * (np.where(echo, t_det, 0) + noise) / 2.0, params.r_max)
-    rng_m = np.clip(rng_m, 0.0, params.r_max)
+    echo = np.isfinite(t_det)             # an echo heard in the listening window
+    rng_m = np.where(echo, r_det, params.r_max)
     spike = err_event & (err_range < np.where(echo, rng_m, np.inf))
     rng_m = np.where(spike, err_range, rng_m)
     kind = np.where(spike, _ERR, kind)
@@ -398,24 +437,30 @@ def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: Son
 
 
 def echo_paths(scene: Scene, sensor_xy, los, params: SonarParams = SonarParams(), rx_xy=None, rx_los=None):
-    """The candidate echoes of ONE firing, earliest detection first, with their paths.
+    """The candidate echoes of ONE firing, with their paths, as the detector sees them.
 
     For figures and for tracing a reading to its mechanism. Returns a pandas DataFrame with
     columns range_m (half the path), amplitude, order, provenance, t_det_range_m (range at
-    which the detector fires, including late detection) and vertices.
+    which the detector fires, including late detection; no timing noise), heard (the
+    detector hears it: in the listening window [r_min, r_max], `_detect`, as `simulate`
+    decides) and vertices. Rows the detector hears come first, earliest first (so row 0 is
+    the echo `simulate` would report, if any), then the rest (blanked, or after the end
+    of the window), earliest first. With `rx_xy`, the firing is bistatic (crosstalk: the
+    transmitter fires `params.crosstalk_delay` after the receiver's clock starts).
     """
     import pandas as pd
 
     sx = np.asarray(sensor_xy, float).reshape(1, 2)
     rx = sx if rx_xy is None else np.asarray(rx_xy, float).reshape(1, 2)
     rl = los if rx_los is None else rx_los
+    delay = 0.0 if rx_xy is None else params.crosstalk_delay
     cand = echo_candidates(scene, sx, [los], rx, [rl], params, paths=True)
-    c = params.c
-    t = cand["length"] / c + params.rise_time * params.threshold / np.maximum(cand["amplitude"], 1e-300)
+    _, r, heard = _detect(cand["length"], cand["amplitude"], params, delay)
     df = pd.DataFrame({"range_m": cand["length"] / 2, "amplitude": cand["amplitude"],
                        "order": cand["order"], "provenance": np.array(PROV_NAMES)[cand["kind"]],
-                       "t_det_range_m": t * c / 2, "vertices": cand["vertices"]})
-    return df.sort_values("t_det_range_m", kind="stable").reset_index(drop=True)
+                       "t_det_range_m": r, "heard": heard, "vertices": cand["vertices"]})
+    df = df.iloc[np.lexsort((r, ~heard))] if len(df) else df
+    return df.reset_index(drop=True)
 
 
 #: What `outlier_readings` can make.
@@ -441,8 +486,9 @@ def outlier_readings(scene: Scene, sensor_xy, los, rng: np.random.Generator,
     - ``"erroneous"``: the detector triggered by noise (step 7 of `simulate`) at a uniformly
       random range in [r_min, r_max], for every firing.
 
-    A firing with no such echo above threshold, or whose echo would come after the listening
-    window (range > `r_max`), contributes nothing.
+    A firing with no such echo that the detector hears (above threshold, inside the listening
+    window [r_min, r_max] after timing noise: `_detect`, exactly as in `simulate`)
+    contributes nothing.
 
     Parameters
     ----------
@@ -472,11 +518,12 @@ def outlier_readings(scene: Scene, sensor_xy, los, rng: np.random.Generator,
     if los.shape != (n,):
         raise ValueError(f"outlier_readings: los must have shape ({n},), got {los.shape}")
     noise = rng.normal(0.0, params.timing_noise, n)
-    t_det, amp = np.full(n, np.inf), np.zeros(n)
+    t_det, r_det, amp = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     if kind == "multipath" and n:
         cand = echo_candidates(scene, sensor_xy, los, sensor_xy, los, params)
         m = cand["kind"] == _MULTI
-        t_det, _, amp = _first_arrival({key: v[m] for key, v in cand.items()}, n, params)
+        t_det, r_det, _, amp = _first_arrival({key: v[m] for key, v in cand.items()}, n, params,
+                                              noise=noise)
     elif kind == "crosstalk" and n:
         if neighbours is None:
             raise ValueError("outlier_readings: kind='crosstalk' needs the firings' neighbours")
@@ -489,14 +536,13 @@ def outlier_readings(scene: Scene, sensor_xy, los, rng: np.random.Generator,
                 continue
             tx = nb[rows, side]
             cand = echo_candidates(scene, sensor_xy[tx], los[tx], sensor_xy[rows], los[rows], params)
-            t, _, a = _first_arrival(cand, len(rows), params, params.crosstalk_delay)
+            t, r, _, a = _first_arrival(cand, len(rows), params, params.crosstalk_delay, noise[rows])
             win = t < t_det[rows]
-            t_det[rows[win]], amp[rows[win]] = t[win], a[win]
+            t_det[rows[win]], r_det[rows[win]], amp[rows[win]] = t[win], r[win], a[win]
     elif kind == "erroneous" and n:
-        t_det = 2.0 * rng.uniform(params.r_min, params.r_max, n) / params.c - noise
-    rng_m = params.c * (np.where(np.isfinite(t_det), t_det, 0.0) + noise) / 2.0
-    keep = np.flatnonzero(np.isfinite(t_det) & (rng_m <= params.r_max))
-    rng_m = np.maximum(rng_m[keep], 0.0)
+        r_det = rng.uniform(params.r_min, params.r_max, n)     # a noise trigger in the window
+    keep = np.flatnonzero(np.isfinite(r_det))
+    rng_m = r_det[keep]
     return Readings(sensor_xy[keep], los[keep], rng_m, provenance=np.full(len(keep), kind, object),
                     extra=pd.DataFrame({"firing": keep, "amplitude": amp[keep]}))
 

@@ -350,6 +350,12 @@ def outlier_variants(clean: Readings, pool: Readings, fractions, rng: np.random.
     return [(float(f), with_outliers(clean, pool, f, rng)) for f in fractions]
 
 
+def feasible_fractions(clean: Readings, pool: Readings, fractions) -> list[float]:
+    """The shares of `fractions` that `pool` holds enough outlier readings for
+    (`with_outliers` draws round(fraction * len(clean)) of them without replacement)."""
+    return [float(f) for f in fractions if int(round(f * len(clean))) <= len(pool)]
+
+
 def noise_variants(clean: Readings, sigmas, rng: np.random.Generator):
     """(sigma, readings) pairs: `clean` with Gaussian range noise of each std (m)."""
     return [(float(s), noisy_readings(clean, s, rng)) for s in sigmas]
