@@ -72,7 +72,10 @@ def echo_example(ax, scene, sensor_xy, los, params, title="", rx_xy=None, rx_los
         ax.plot([s[0], s[0] + 3 * np.cos(los + a)], [s[1], s[1] + 3 * np.sin(los + a)],
                 color=COLORS["sensors"], lw=0.6, ls=":")
     df = echo_paths(scene, s, los, params, rx_xy, rx_los)
-    if len(df):
+    df = df[df["heard"]]  # only an echo the detector hears makes the reading
+    if not len(df):
+        ax.text(0.5, 0.9, "no echo", transform=ax.transAxes, ha="center")
+    else:
         first = df.iloc[0]
         v = first["vertices"]
         ax.plot(v[:, 0], v[:, 1], "-", color=PROVENANCE_COLORS[first["provenance"]], lw=1.2,
