@@ -40,7 +40,7 @@ def test_centres():
               elements=st.floats(-50, 50)), st.sampled_from([0.01, 0.05, 1.0]))
 def test_matches_numpy_unique_and_contains_every_point(pts, s):
     px = pixelize(pts, s)
-    expected = np.unique(np.floor(np.round(pts / s, 9)).astype(np.int64), axis=0)
+    expected = np.unique(np.floor(pts / s + 5e-10).astype(np.int64), axis=0)
     np.testing.assert_array_equal(px, expected)
     # every point lies in (or on the edge of) its pixel
     centres = pixel_centres(px, s)

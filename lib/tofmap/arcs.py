@@ -442,10 +442,11 @@ def arc_map(readings: Readings, theta0: float = THETA0, pixel_size: float = PIXE
     # Samples at most one pixel apart: consecutive samples then differ by at most one pixel
     # index in x and in y, i.e. fall in the same or 8-adjacent pixels (no gaps).
     arc_id, _, pts = arc_samples(r.sensor_xy, r.range, r.los, theta0, spacing=h)
-    pix = pixel_index(pts, h)
-    lo = pix.min(axis=0)
-    ny = int(pix[:, 1].max() - lo[1] + 1)
-    pkey = (pix[:, 0] - lo[0]) * ny + (pix[:, 1] - lo[1])
+    # x and y apart: contiguous 1-D passes are much faster than axis reductions on (m, 2)
+    ix, iy = pixel_index(pts[:, 0], h), pixel_index(pts[:, 1], h)
+    lo = np.array([ix.min(), iy.min()])
+    ny = int(iy.max() - lo[1] + 1)
+    pkey = (ix - lo[0]) * ny + (iy - lo[1])
     # Each (arc, pixel) once. An arc can leave a pixel and come back (nearly tangent to a
     # pixel edge), but only briefly: the excursion is a sub-arc whose chord joins two points
     # of the pixel's boundary (<= sqrt(2) h), so it is at most 2 r asin(h / (sqrt(2) r))
@@ -459,7 +460,7 @@ def arc_map(readings: Readings, theta0: float = THETA0, pixel_size: float = PIXE
             pkey, arc_id = pkey[keep], arc_id[keep]
             keep = np.ones(len(pkey), dtype=bool)
     pkey = pkey[keep]
-    nbins = int(pix[:, 0].max() - lo[0] + 1) * ny
+    nbins = int(ix.max() - lo[0] + 1) * ny
     if nbins <= 4 * len(pkey) + 1_000_000:
         # A compact area: count with a dense histogram, O(n + bins), already in key order.
         hist = np.bincount(pkey, minlength=nbins)

@@ -39,18 +39,29 @@ def pixel_index(points, pixel_size: float = 0.01) -> np.ndarray:
     """The pixel index of every point (no deduplication): the one pixel rule of the project,
     used by `pixelize`, the arc map and the map writers.
 
-    Rounds before flooring, so that a point on a pixel edge (0.29 m / 0.01 m evaluates to
-    28.999999999999996) lands in the pixel its decimal value names. Raises ValueError when
-    an index would not fit exactly in an integer (a tiny pixel or huge coordinates).
+    floor(x / s + EDGE): the tiny EDGE = 5e-10 pixel lets a point on a pixel edge (0.29 m /
+    0.01 m evaluates to 28.999999999999996) land in the pixel its decimal value names, as
+    rounding x / s to 9 decimals before the floor would, in one pass over the data (this
+    runs on every arc sample of the arc map). Raises ValueError when an index would not fit
+    exactly in an integer (a tiny pixel or huge coordinates).
     """
     pts = np.asarray(points, dtype=np.float64)
     s = positive(pixel_size, "pixel_size")
+    if pts.size:
+        # bounds from two reductions, no temporary array
+        big = max(abs(float(pts.max())), abs(float(pts.min())))
+        if not big / s < MAX_INDEX:
+            raise ValueError(
+                f"pixel_size {pixel_size!r} is too small for coordinates up to "
+                f"{big:.3g}: pixel indices would exceed 2^52")
     scaled = pts / s
-    if pts.size and not np.abs(scaled).max() < MAX_INDEX:
-        raise ValueError(
-            f"pixel_size {pixel_size!r} is too small for coordinates up to "
-            f"{np.abs(pts).max():.3g}: pixel indices would exceed 2^52")
-    return np.floor(np.round(scaled, 9)).astype(np.int64)
+    scaled += EDGE
+    np.floor(scaled, out=scaled)
+    return scaled.astype(np.int64)
+
+
+#: Fraction of a pixel by which a point just below a pixel edge still counts as on it.
+EDGE = 5e-10
 
 
 def pixel_centres(pixels, pixel_size: float = 0.01) -> np.ndarray:
