@@ -367,6 +367,18 @@ def _first_arrival(cand, n, params, delay=0.0, noise=None):
     return t_det, r_det, kind, amp
 
 
+def _firings(who: str, sensor_xy, los, rng):
+    """A batch of firings checked: (n, 2) positions, (n,) lines of sight, a seeded Generator."""
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"{who}: rng must be a numpy.random.Generator (seed it for reproducible data)")
+    sensor_xy = np.asarray(sensor_xy, float).reshape(-1, 2)
+    los = np.asarray(los, float).reshape(-1)
+    n = len(sensor_xy)
+    if los.shape != (n,):
+        raise ValueError(f"{who}: los must have shape ({n},), got {los.shape}")
+    return sensor_xy, los, n
+
+
 def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: SonarParams = SonarParams(),
              neighbours=None, pose_id=None, sensor_id=None) -> Readings:
     """Simulate one reading per firing; the batch's rows are the firings.
@@ -391,13 +403,7 @@ def simulate(scene: Scene, sensor_xy, los, rng: np.random.Generator, params: Son
     """
     import pandas as pd
 
-    if not isinstance(rng, np.random.Generator):
-        raise ValueError("simulate: rng must be a numpy.random.Generator (seed it for reproducible data)")
-    sensor_xy = np.asarray(sensor_xy, float).reshape(-1, 2)
-    los = np.asarray(los, float).reshape(-1)
-    n = len(sensor_xy)
-    if los.shape != (n,):
-        raise ValueError(f"simulate: los must have shape ({n},), got {los.shape}")
+    sensor_xy, los, n = _firings("simulate", sensor_xy, los, rng)
     # draws, a fixed number per firing whatever happens, so streams stay aligned
     noise = rng.normal(0.0, params.timing_noise, n)
     xt_event = rng.random(n) < params.crosstalk_rate
@@ -508,15 +514,9 @@ def outlier_readings(scene: Scene, sensor_xy, los, rng: np.random.Generator,
     """
     import pandas as pd
 
-    if not isinstance(rng, np.random.Generator):
-        raise ValueError("outlier_readings: rng must be a numpy.random.Generator")
     if kind not in OUTLIER_KINDS:
         raise ValueError(f"outlier_readings: kind must be one of {OUTLIER_KINDS}, got {kind!r}")
-    sensor_xy = np.asarray(sensor_xy, float).reshape(-1, 2)
-    los = np.asarray(los, float).reshape(-1)
-    n = len(sensor_xy)
-    if los.shape != (n,):
-        raise ValueError(f"outlier_readings: los must have shape ({n},), got {los.shape}")
+    sensor_xy, los, n = _firings("outlier_readings", sensor_xy, los, rng)
     noise = rng.normal(0.0, params.timing_noise, n)
     t_det, r_det, amp = np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
     if kind == "multipath" and n:
