@@ -60,6 +60,16 @@ def test_specular_model_gives_the_earlier_versions_readings_exactly(experiment):
     np.testing.assert_array_equal(np.round(r.extra.amplitude.to_numpy(), 9), ref.amplitude.to_numpy())
 
 
+def test_backscatter_zero_alone_is_not_the_specular_model():
+    """The specular-only model takes SPECULAR_MODEL's six settings; backscatter 0 alone keeps
+    the side lobes, the 16-cycle rise, noise triggers and today's crosstalk."""
+    spec, poses = _EARLIER[2]
+    args = (Scene.from_spec(spec, curve_spacing=0.02), robot.fire(poses, robot.FRONT_FIVE))
+    alone = sonar.simulate(*args, np.random.default_rng(7), replace(sonar.SonarParams(), backscatter=0.0))
+    ref = pd.read_csv(DATA / "specular_model_reference.csv")
+    assert not np.array_equal(np.round(alone.range, 9), ref[ref.experiment == 2].range_m.to_numpy())
+
+
 def test_backscatter_zero_leaves_no_diffuse_candidate_and_the_mirror_echo_whole():
     sc = wall(1.0)
     p0 = replace(QUIET, backscatter=0.0)

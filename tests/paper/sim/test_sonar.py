@@ -4,7 +4,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tofmap.paper.sim import beam, robot, sonar
+from tofmap.paper.sim import beam, crosstalk, robot, sonar
 from tofmap.paper.sim.scene import Scene
 
 # noiseless, deterministic mirror physics: no timing noise, no late detection, no random
@@ -94,10 +94,36 @@ def test_crosstalk_range_is_half_the_bistatic_path():
     # i at x=0 faces a wall whose end stops short of j's perpendicular; j only hears i
     spec = [seg((-0.3, 1.0), (0.12, 1.0))]
     xy = np.array([[0.2, 0.0], [0.0, 0.0]])
-    p = replace(EXACT, crosstalk_rate=1.0, edge_gain=0.0)
+    p = replace(EXACT, crosstalk="simultaneous", crosstalk_rate=1.0, edge_gain=0.0)
     r = fire(spec, xy, [np.pi / 2, np.pi / 2], p, neighbours=[[1, -1], [0, -1]])
     assert r.provenance[0] == "crosstalk"
     assert r.range[0] == pytest.approx(np.hypot(0.2, 2.0) / 2, abs=2e-4)
+
+
+def _sequential_pair(params):
+    """Transducer 0 at the origin fires, then transducer 2 at (0.2, 0), both facing a wall 1 m
+    away (Nomadic's order: 0 before 2)."""
+    sc = Scene.from_spec([seg((-2, 1.0), (2, 1.0))])
+    firings = robot.Firings([[0.0, 0.0], [0.2, 0.0]], [np.pi / 2, np.pi / 2], pose_id=[0, 0],
+                            sensor_id=[0, 2])
+    return sonar.simulate(sc, firings, RNG(), params)
+
+
+def test_sequential_crosstalk_a_late_echo_heard_through_the_receivers_gain():
+    p = replace(EXACT, crosstalk="sequential", firing_interval=0.002)   # far shorter than 60 ms
+    r = _sequential_pair(p)
+    bistatic = np.hypot(0.2, 2.0)                 # 0 -> the wall -> 2, the previous pulse's path
+    assert r.provenance[0] == "specular" and r.range[0] == pytest.approx(1.0, abs=2e-4)
+    assert r.provenance[1] == "crosstalk"
+    assert r.range[1] == pytest.approx((bistatic - p.c * 0.002) / 2, abs=2e-4)   # heard 2 ms late
+
+
+def test_sequential_crosstalk_at_nomadics_interval_is_never_heard():
+    p = replace(EXACT, crosstalk="sequential")    # 60 ms: the late echo is far below threshold
+    assert crosstalk.late_bound(p) < p.threshold and not crosstalk.heard_late(p)
+    r = _sequential_pair(p)
+    assert list(r.provenance) == ["specular", "specular"]
+    np.testing.assert_allclose(r.range, [1.0, 1.0], atol=2e-4)
 
 
 def test_blocked_return_path_gives_no_echo():

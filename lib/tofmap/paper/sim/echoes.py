@@ -239,7 +239,8 @@ def echo_candidates(scene, tx_xy, tx_los, rx_xy, rx_los, params, paths: bool = F
         idx = np.flatnonzero((a >= params.threshold) & (dist_back > 1e-9))
         _add_clear(out, scene, rays, bounce, idx, a, total, order,
                    lambda i, o=order, f=first_prims, b=bounce: _kinds(scene, o, f, b, i), corners)
-        if scatter is not None:
+        if scatter is not None and (params.diffuse_max_order is None
+                                    or order <= params.diffuse_max_order):
             # the rough-surface echo of this hit: straight back to the receiver, and (beyond
             # the first surface, monostatic firings) back along the mirrors it came by
             kind = DIFFUSE if order == 1 else MULTIPATH

@@ -16,8 +16,11 @@ transducer j:
    run's range-scale error (`range_scale`). It listens only from the end of the blanking
    time to the end of the listening window: an echo detected at r < r_min or r > r_max is not
    heard (`_detect`, the one place where this is decided);
-6. crosstalk: with probability `crosstalk_rate` a ring neighbour's pulse is in the air at
-   the same time and its bistatic echoes (s_i -> hit -> s_j) compete for the first arrival;
+6. crosstalk (`crosstalk`): the late echoes of the pulses fired before, in the ring's firing
+   order (`firing_interval`, `firing_order`), heard through the receiver's time-varying gain,
+   compete for the first arrival ("sequential", the default); or, as in earlier versions,
+   with probability `crosstalk_rate` a ring neighbour's pulse is in the air at the same time
+   ("simultaneous");
 7. noise triggers: the detector is triggered by interference at the times of a Poisson
    process of rate `trigger_rate` per second of listening; one that comes before the first
    echo is what the module reports (`error_rate`: the older model, a trigger at a uniformly
@@ -35,6 +38,7 @@ import numpy as np
 from ...facts import OUTLIER_PROVENANCES, PROVENANCES
 from ...readings import Readings
 from . import beam
+from .crosstalk import heard_late, previous_firings, tvg_gain
 from .echoes import CROSSTALK, DIFFUSE, ERRONEOUS, MULTIPATH, NONE, echo_candidates
 from .robot import Firings
 from .scene import Scene
@@ -50,8 +54,10 @@ def _detect(length, amplitude, params, delay=0.0, noise=0.0):
     length, amplitude : arrays
         Acoustic path (m) and amplitude of each candidate echo.
     params : SonarParams
-    delay : float, s
-        Firing time of the transmitter relative to the receiver (crosstalk).
+    delay : float or array, s
+        How long before the receiver's own firing the transmitter fired (crosstalk): a late
+        echo is heard through the receiver's time-varying gain, which has compensated only
+        the spreading of the path c t it heard (`crosstalk.tvg_gain`).
     noise : float or array, s
         Timing noise of the firing each candidate belongs to.
 
@@ -66,6 +72,8 @@ def _detect(length, amplitude, params, delay=0.0, noise=0.0):
     """
     c = params.c
     length, amplitude = np.asarray(length, float), np.asarray(amplitude, float)
+    if np.any(np.asarray(delay) > 0):
+        amplitude = amplitude * tvg_gain(length, delay, c)
     with np.errstate(divide="ignore"):
         t = length / c - delay + params.rise_time * params.threshold / amplitude
     r = c * (t + noise) / 2.0
@@ -76,7 +84,8 @@ def _detect(length, amplitude, params, delay=0.0, noise=0.0):
 def _first_arrival(cand, n, params, delay=0.0, noise=None):
     """Per firing: the first candidate the detector hears (`_detect`): its detection time
     (inf: nothing heard), reported range (inf: nothing heard), kind and amplitude. `noise`
-    is each firing's timing noise (s), the same for all of its candidates."""
+    is each firing's timing noise (s), the same for all of its candidates; `delay` is a time
+    (s), or one per firing."""
     t_det = np.full(n, np.inf)
     r_det = np.full(n, np.inf)
     kind = np.full(n, NONE)
@@ -84,7 +93,8 @@ def _first_arrival(cand, n, params, delay=0.0, noise=None):
     noise = np.zeros(n) if noise is None else np.asarray(noise, float)
     if len(cand["firing"]):
         f = cand["firing"]
-        t, r, ok = _detect(cand["length"], cand["amplitude"], params, delay, noise[f])
+        d = np.asarray(delay, float)[f] if np.ndim(delay) else delay
+        t, r, ok = _detect(cand["length"], cand["amplitude"], params, d, noise[f])
         f, t, r, k, a = f[ok], t[ok], r[ok], cand["kind"][ok], cand["amplitude"][ok]
         order = np.lexsort((t, f))
         f, t, r, k, a = f[order], t[order], r[order], k[order], a[order]
@@ -121,6 +131,30 @@ def _speckle(cand, speckle, params) -> dict:
     return {**cand, "amplitude": amp}
 
 
+def _late_echoes(scene, firings, params, noise, speckle, t_det, r_det, kind, amp) -> None:
+    """Sequential crosstalk (step 6): each firing hears the late echoes of the pulses fired
+    before it in the ring's order (`crosstalk.previous_firings`), traced with
+    `late_max_order` bounces, through its time-varying gain; one that the detector hears
+    before the firing's own first echo becomes its reading (in place, on the arrays)."""
+    from dataclasses import replace
+
+    rows, earlier, k = previous_firings(firings.pose_id, firings.sensor_id, params.firing_order,
+                                        params.late_pulses)
+    if not len(rows):
+        return
+    xy, los = firings.sensor_xy, firings.los
+    cand = echo_candidates(scene, xy[earlier], los[earlier], xy[rows], los[rows],
+                           replace(params, max_order=params.late_max_order))
+    cand = _speckle(cand, None if speckle is None else speckle[rows], params)
+    t, r, _, a = _first_arrival(cand, len(rows), params, k * params.firing_interval, noise[rows])
+    order = np.lexsort((t, rows))                    # each receiver's earliest late arrival
+    first = order[np.r_[True, rows[order][1:] != rows[order][:-1]]]
+    rw, t, r, a = rows[first], t[first], r[first], a[first]
+    win = t < t_det[rw]
+    t_det[rw[win]], r_det[rw[win]] = t[win], r[win]
+    kind[rw[win]], amp[rw[win]] = CROSSTALK, a[win]
+
+
 #: Range cells per firing with their own speckle draw: 128 cells of 5.6 cm cover 7.1 m, more
 #: than the listening window, so no two cells of one firing share a draw.
 SPECKLE_CELLS = 128
@@ -134,12 +168,14 @@ def simulate(scene: Scene, firings: Firings, rng: np.random.Generator,
     ----------
     scene : Scene
     firings : robot.Firings
-        Where each transducer is and looks, its pose and id, and its ring neighbours fired
-        at the same pose (the partners of crosstalk; none given: no crosstalk).
+        Where each transducer is and looks, its pose and id (which sets the firing order of
+        sequential crosstalk), and its ring neighbours fired at the same pose (the partners of
+        simultaneous crosstalk).
     rng : numpy.random.Generator
         The experiment's one generator; per firing always 5 draws, plus `SPECKLE_CELLS`
         speckle draws when rough-surface echoes and speckle are on, plus one waiting time
-        when `trigger_rate` > 0.
+        when `trigger_rate` > 0, plus `SPECKLE_CELLS` more for the late echoes when any can
+        be heard (`crosstalk.heard_late`: never at the documented 60 ms).
     params : SonarParams
 
     Returns
@@ -164,9 +200,15 @@ def simulate(scene: Scene, firings: Firings, rng: np.random.Generator,
         speckle = rng.rayleigh(np.sqrt(0.5), (n, SPECKLE_CELLS))
     wait = rng.exponential(1.0 / params.trigger_rate, n) if params.trigger_rate > 0 else None
 
-    # crosstalk: the firings whose ring neighbour's pulse is in the air, with that partner
+    late = heard_late(params)             # depends on params only: the draws stay aligned
+    late_speckle = None
+    if late and speckle is not None:
+        late_speckle = rng.rayleigh(np.sqrt(0.5), (n, SPECKLE_CELLS))
+
+    # simultaneous crosstalk (earlier versions): the firings whose ring neighbour's pulse is in
+    # the air, with that partner
     rows = np.zeros(0, np.int64)
-    if n:
+    if n and params.crosstalk == "simultaneous":
         nb = firings.neighbours
         partner = np.where(xt_side == 0, nb[:, 0], nb[:, 1])
         partner = np.where(partner < 0, np.where(xt_side == 0, nb[:, 1], nb[:, 0]), partner)
@@ -187,6 +229,8 @@ def simulate(scene: Scene, firings: Firings, rng: np.random.Generator,
         win = tx_t < t_det[rows]
         t_det[rows[win]], r_det[rows[win]] = tx_t[win], tx_r[win]
         kind[rows[win]], amp[rows[win]] = CROSSTALK, tx_a[win]
+    if late and n:
+        _late_echoes(scene, firings, params, noise, late_speckle, t_det, r_det, kind, amp)
 
     echo = np.isfinite(t_det)             # an echo heard in the listening window
     rng_m = np.where(echo, r_det, params.r_max)
@@ -208,7 +252,8 @@ def simulate(scene: Scene, firings: Firings, rng: np.random.Generator,
                     extra=pd.DataFrame({"amplitude": amp}), theta0=params.theta0)
 
 
-def echo_paths(scene: Scene, sensor_xy, los, params: SonarParams = SonarParams(), rx_xy=None, rx_los=None):
+def echo_paths(scene: Scene, sensor_xy, los, params: SonarParams = SonarParams(), rx_xy=None, rx_los=None,
+               delay: float | None = None):
     """The candidate echoes of ONE firing, with their paths, as the detector sees them.
 
     For figures and for tracing a reading to its mechanism. Returns a pandas DataFrame with
@@ -217,15 +262,18 @@ def echo_paths(scene: Scene, sensor_xy, los, params: SonarParams = SonarParams()
     detector hears it: in the listening window [r_min, r_max], `_detect`, as `simulate`
     decides) and vertices. Rows the detector hears come first, earliest first (so row 0 is
     the echo `simulate` would report, if any), then the rest (blanked, or after the end
-    of the window), earliest first. With `rx_xy`, the firing is bistatic (crosstalk: the
-    transmitter fires `params.crosstalk_delay` after the receiver's clock starts).
+    of the window), earliest first. With `rx_xy`, the firing is bistatic (crosstalk): the
+    transmitter fired `delay` s before the receiver (default: `params.firing_interval` for
+    sequential crosstalk, `params.crosstalk_delay` for simultaneous).
     """
     import pandas as pd
 
     sx = np.asarray(sensor_xy, float).reshape(1, 2)
     rx = sx if rx_xy is None else np.asarray(rx_xy, float).reshape(1, 2)
     rl = los if rx_los is None else rx_los
-    delay = 0.0 if rx_xy is None else params.crosstalk_delay
+    if delay is None:
+        delay = (0.0 if rx_xy is None else params.crosstalk_delay if params.crosstalk == "simultaneous"
+                 else params.firing_interval)
     cand = echo_candidates(scene, sx, [los], rx, [rl], params, paths=True)
     _, r, heard = _detect(cand["length"], cand["amplitude"], params, delay)
     df = pd.DataFrame({"range_m": cand["length"] / 2, "amplitude": cand["amplitude"],
@@ -253,7 +301,10 @@ def outlier_readings(scene: Scene, firings: Firings, rng: np.random.Generator,
       (provenance code multipath of `echo_candidates`);
     - ``"crosstalk"``: the bistatic echoes s_i -> surfaces -> s_j of either ring neighbour i
       of firing j, both pulses leaving at once (`params.crosstalk_delay` is honoured), so
-      the range is half the bistatic path (plus late detection and noise);
+      the range is half the bistatic path (plus late detection and noise): what a crosstalk
+      reading would look like if a neighbour's pulse were in the air, whatever the model's
+      `crosstalk` mechanism (at the documented 60 ms firing interval, sequential crosstalk
+      itself gives none);
     - ``"erroneous"``: the detector triggered by noise (step 7 of `simulate`) at a uniformly
       random range in [r_min, r_max], for every firing.
 

@@ -10,6 +10,7 @@ import numpy as np
 
 from ...hardware import F0, PULSE_CYCLES, RATED_RANGE, SENSUS200_MAX_RANGE, SENSUS200_MIN_RANGE, T_ROOM
 from . import beam
+from .crosstalk import MECHANISMS, NOMADIC_INTERVAL, NOMADIC_ORDER
 
 #: Noise triggers per second of listening [calibrated on the corner run's evidence, notebook
 #: 11; docs/model.md section 3].
@@ -78,16 +79,30 @@ class SonarParams:
         Diffraction from a vertical edge relative to a plane at 1 m (-20 dB), falling as
         1/sqrt(r) relative to a plane because the diffracted wave spreads from a line
         [lit: Kuc & Siegel 1987 treat edges as much weaker reflectors; value recon].
+    crosstalk : "sequential"
+        How another transducer's pulse reaches a receiver (`crosstalk`). "sequential": the
+        ring fires one transducer at a time, `firing_interval` apart in `firing_order`, and
+        the late echoes of the previous pulses compete with the firing's own [lit: Nomadic's
+        client library and example programs]; "simultaneous": the model of earlier versions
+        (a ring neighbour's pulse in the air at the same time, `crosstalk_rate`); "none".
+    firing_interval : 0.060 s
+        Time between two firings of the ring: Nomadic's examples call ``conf_sn(15, order)``,
+        "the firing rate of the sonar in 4 milli-seconds interval" [lit].
+    firing_order : `crosstalk.NOMADIC_ORDER`
+        The sequence the transducers fire in (Nomadic's examples: 0, 2, 15, 1, 14, 3, 13, ...).
+    late_pulses : 1
+        Earlier pulses followed: the one before (1), or the two before (2).
+    late_max_order : 6
+        Specular bounces traced for late echoes, whose paths are long (c T = 21 m at 60 ms).
     crosstalk_rate : 0.05
-        Probability that a ring neighbour's pulse is in the air during a firing. The Nomad
-        fires its ring in a fixed sequence; an overlap happens when a firing is triggered
-        before a neighbour's echoes have died away, which a fixed schedule makes
-        occasional: 1 firing in 20 [recon, no measured value found]. Whether the overlap
-        gives a crosstalk *reading* is then decided by the physics (bistatic path and
-        beam patterns).
+        "simultaneous" only: the probability that a ring neighbour's pulse is in the air
+        during a firing (earlier versions: 1 firing in 20 [recon, no source]).
     crosstalk_delay : 0 s
-        Firing time of the neighbour relative to the receiver's own (0: simultaneous), so
-        a crosstalk range is half the bistatic path.
+        "simultaneous" only: the neighbour's firing time relative to the receiver's own.
+    diffuse_max_order : None
+        The last bounce whose surface's rough-surface echo is traced: None, every bounce (the
+        physics, docs/model.md 2.2); 1, the first surface only (the model before the
+        later-bounce echo was added, kept to measure what that change did).
     trigger_rate : TRIGGER_RATE per second
         Rate of noise triggers (motor and electrical interference, ultrasound from outside,
         the ring's own earlier pulses) during listening, a Poisson process in time: a firing
@@ -118,8 +133,14 @@ class SonarParams:
     speckle: bool = True
     range_scale: float = 1.0
     edge_gain: float = 0.1
+    crosstalk: str = "sequential"
+    firing_interval: float = NOMADIC_INTERVAL
+    firing_order: tuple = NOMADIC_ORDER
+    late_pulses: int = 1
+    late_max_order: int = 6
     crosstalk_rate: float = 0.05
     crosstalk_delay: float = 0.0
+    diffuse_max_order: int | None = None
     trigger_rate: float = TRIGGER_RATE
     error_rate: float = 0.0
     focus_limit: float = 3.0
@@ -152,6 +173,23 @@ class SonarParams:
             raise ValueError(f"SonarParams: pulse_cycles must be a positive integer, got {self.pulse_cycles}")
         if not (np.isfinite(self.range_scale) and 0.5 < self.range_scale < 2.0):
             raise ValueError(f"SonarParams: range_scale must lie in (0.5, 2), got {self.range_scale}")
+        if self.crosstalk not in MECHANISMS:
+            raise ValueError(f"SonarParams: crosstalk must be one of {MECHANISMS}, got {self.crosstalk!r}")
+        if not (np.isfinite(self.firing_interval) and self.firing_interval > 0):
+            raise ValueError(f"SonarParams: firing_interval must be a positive time (s), got "
+                             f"{self.firing_interval}")
+        order = tuple(int(s) for s in self.firing_order)
+        if len(set(order)) != len(order) or any(not 0 <= s < 64 for s in order):
+            raise ValueError(f"SonarParams: firing_order must list distinct transducer ids, got "
+                             f"{self.firing_order}")
+        object.__setattr__(self, "firing_order", order)
+        for name, hi in (("late_pulses", 4), ("late_max_order", 8)):
+            v = getattr(self, name)
+            if int(v) != v or not 1 <= v <= hi:
+                raise ValueError(f"SonarParams: {name} must be an integer in 1..{hi}, got {v}")
+        d = self.diffuse_max_order
+        if d is not None and (int(d) != d or not 1 <= d <= 6):
+            raise ValueError(f"SonarParams: diffuse_max_order must be None or an integer in 1..6, got {d}")
 
     @property
     def c(self) -> float:
@@ -162,14 +200,17 @@ class SonarParams:
         return beam.theta0(self.c)
 
     def as_dict(self) -> dict:
-        return {k: float(v) if isinstance(v, float) else v for k, v in asdict(self).items()}
+        return {k: float(v) if isinstance(v, float) else list(v) if isinstance(v, tuple) else v
+                for k, v in asdict(self).items()}
 
 
 #: The specular-only model of earlier versions, kept as a comparison: no rough-surface echo,
-#: no side lobes, a 4-cycle envelope rise, and 2 % of firings triggered by noise at a
-#: uniformly random time in the listening window.
+#: no side lobes, a 4-cycle envelope rise, 2 % of firings triggered by noise at a uniformly
+#: random time in the listening window, and simultaneous crosstalk. These six settings, not
+#: `backscatter=0` alone, reproduce it exactly (tests/paper/sim/test_backscatter.py).
 SPECULAR_MODEL = SonarParams(side_lobes=False, rise_time=4.0 / F0, backscatter=0.0,
-                             speckle=False, trigger_rate=0.0, error_rate=0.02)
+                             speckle=False, trigger_rate=0.0, error_rate=0.02,
+                             crosstalk="simultaneous")
 
 
 __all__ = ["TRIGGER_RATE", "SonarParams", "SPECULAR_MODEL"]
