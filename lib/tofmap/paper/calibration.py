@@ -12,10 +12,14 @@
   (`sim.sonar_params.TRIGGER_RATE`): the rate is the one at which a clean corner run has
   probability 1/2 under the model (`clean_corner_probability`).
 
-E_mean, E_median and H are never computed here: they stay held out. The seeds used are
-`CALIBRATION_SEEDS`, apart from the ensemble's. The sweeps take minutes; their tables are
-stored in data/ (`write_calibration`, run as ``python -m tofmap.paper.calibration``) and
-notebook 11 reads them.
+E_mean, E_median and H are never computed here: they stay held out. The calibration draws
+its own seeds, fresh blocks that no other run of the project uses (`COVERAGE_SEEDS`: 50 per
+roughness value tried, `CORNER_SEEDS`: 440 corner runs), so that a fit rests on hundreds of
+runs and never on the committed datasets' luck; each fitted value comes with a bootstrap
+interval over its seeds (`coverage_interval`, `rate_interval`), and whatever value the rule
+gives is the value, zero included. The sweeps take about 15 minutes on two cores; their
+tables are stored in data/ (`write_calibration`, run as ``python -m tofmap.paper.calibration``)
+and notebook 11 reads them.
 """
 from __future__ import annotations
 
@@ -33,8 +37,13 @@ from .results import paper_tables, paper_value, run_experiment
 from .sim import materials as mat
 from .sim import sonar
 
-#: Seeds of the calibration runs (the ensemble uses each experiment's seed + 0..19).
-CALIBRATION_SEEDS = tuple(range(900, 908))
+#: Seeds of the coverage sweeps, one block for every roughness value tried (the committed
+#: datasets and the ensemble use each experiment's seed 20080 + k and the next ones).
+COVERAGE_SEEDS = tuple(range(700000, 700050))
+#: Seeds of the corner runs that set the noise-trigger rate.
+CORNER_SEEDS = tuple(range(800000, 800440))
+#: Resamples of the bootstrap intervals of the fitted values, and its seed.
+BOOTSTRAP, BOOTSTRAP_SEED = 2000, 2008
 #: What each sweep fits: the material, the experiment whose h(Q,P) it is fitted on, and
 #: the roughness values tried (m): from a polished face (0.01 mm) to a coarse texture.
 SWEEPS = (
@@ -62,7 +71,7 @@ def _coverage_row(job):
             for m, ev in res.evaluations.items()]
 
 
-def coverage_sweep(name: str, experiment: int, values, seeds=CALIBRATION_SEEDS,
+def coverage_sweep(name: str, experiment: int, values, seeds=COVERAGE_SEEDS,
                    fixed: dict | None = None, workers: int = 2) -> pd.DataFrame:
     """h(Q,P) of every method for each roughness of material `name`, one row per (value,
     seed, method); `fixed` sets other materials' roughness (m) during the sweep."""
@@ -87,6 +96,26 @@ def coverage_fit(sweep: pd.DataFrame, paper: pd.DataFrame | None = None) -> pd.D
 def best_value(fit: pd.DataFrame) -> float:
     """The roughness (mm) of least misfit."""
     return float(fit["misfit"].idxmin())
+
+
+def _resampled(table: pd.DataFrame, rng: np.random.Generator) -> pd.DataFrame:
+    """`table` with its seeds drawn again with replacement (every row of a drawn seed kept)."""
+    seeds = table.seed.unique()
+    draw = rng.choice(seeds, len(seeds))
+    groups = dict(tuple(table.groupby("seed")))
+    return pd.concat([groups[s] for s in draw], ignore_index=True)
+
+
+def coverage_interval(sweep: pd.DataFrame, level: float = 0.9, n: int = BOOTSTRAP,
+                      seed: int = BOOTSTRAP_SEED, paper: pd.DataFrame | None = None) -> tuple:
+    """A bootstrap interval of the fitted roughness (mm): the seeds resampled `n` times, the
+    value of least misfit taken each time; the (1 - level) / 2 and (1 + level) / 2 quantiles
+    of those values (grid values: the interval's ends are values tried)."""
+    paper = paper_tables() if paper is None else paper
+    rng = np.random.default_rng(seed)
+    best = [best_value(coverage_fit(_resampled(sweep, rng), paper)) for _ in range(int(n))]
+    return tuple(float(v) for v in np.quantile(best, [(1 - level) / 2, (1 + level) / 2],
+                                               method="inverted_cdf"))
 
 
 # -- the corner evidence ------------------------------------------------------------------
@@ -144,7 +173,7 @@ def clean_corner_probability(rate: float, table: pd.DataFrame, uniform: bool = F
     return float(np.mean(table["clean"] * np.exp(-rate * table[col])))
 
 
-def corner_table(seeds=CALIBRATION_SEEDS, materials: dict | None = None,
+def corner_table(seeds=CORNER_SEEDS, materials: dict | None = None,
                  params: sonar.SonarParams | None = None) -> pd.DataFrame:
     """`corner_exposure` of each seed, one row each."""
     cols = ("clean", "exposure_s", "uniform_exposure")
@@ -162,6 +191,24 @@ def calibrated_rate(table: pd.DataFrame, target: float = CLEAN_TARGET) -> float:
     return float(brentq(lambda lam: clean_corner_probability(lam, table) - target, 0.0, 1e4))
 
 
+def rate_interval(table: pd.DataFrame, target: float = CLEAN_TARGET, level: float = 0.9,
+                  n: int = BOOTSTRAP, seed: int = BOOTSTRAP_SEED) -> tuple:
+    """A bootstrap interval of `calibrated_rate`: the corner runs resampled `n` times."""
+    rng = np.random.default_rng(seed)
+    rates = [calibrated_rate(_resampled(table, rng), target) for _ in range(int(n))]
+    return tuple(float(v) for v in np.quantile(rates, [(1 - level) / 2, (1 + level) / 2]))
+
+
+def rate_for(table: pd.DataFrame, probability: float) -> float:
+    """The trigger rate (1/s) at which a clean corner run has this probability: what a rate
+    must not exceed for the paper's one clean run to stay likelier than `probability`."""
+    from scipy.optimize import brentq
+
+    if clean_corner_probability(0.0, table) <= probability:
+        return 0.0
+    return float(brentq(lambda lam: clean_corner_probability(lam, table) - probability, 0.0, 1e4))
+
+
 # -- a check: how far off normal the surfaces answer -------------------------------------
 def widest_answer(names=("painted_wall", "smooth_wood", "cardboard", "window_shade"),
                   distances=(0.5, 1.0, 2.0, 3.0), params: sonar.SonarParams | None = None,
@@ -172,7 +219,7 @@ def widest_answer(names=("painted_wall", "smooth_wood", "cardboard", "window_sha
     from .sim import robot
     from .sim.scene import Scene
 
-    p = params or replace(sonar.SonarParams(), timing_noise=0.0, crosstalk_rate=0.0,
+    p = params or replace(sonar.SonarParams(), timing_noise=0.0, crosstalk="none",
                           trigger_rate=0.0, speckle=False)
     tilts = np.arange(0.0, 89.0, step_deg)
     out = {}
@@ -188,7 +235,8 @@ def widest_answer(names=("painted_wall", "smooth_wood", "cardboard", "window_sha
 
 
 # -- all of it ----------------------------------------------------------------------------
-def write_calibration(directory=None, workers: int = 2, seeds=CALIBRATION_SEEDS) -> list[Path]:
+def write_calibration(directory=None, workers: int = 2, seeds=COVERAGE_SEEDS,
+                      corner_seeds=CORNER_SEEDS) -> list[Path]:
     """Run every sweep in order (each fitted roughness is used by the next sweeps), the corner
     table, and the earlier model's corner table, and write them as CSV into `directory`
     (default data/)."""
@@ -201,12 +249,12 @@ def write_calibration(directory=None, workers: int = 2, seeds=CALIBRATION_SEEDS)
     paths = [directory / "calibration_coverage.csv", directory / "calibration_corner.csv"]
     pd.concat(parts).to_csv(paths[0], index=False, float_format="%.6f", lineterminator="\n")
     materials = {n: replace(mat.MATERIALS[n], roughness=v) for n, v in fixed.items()}
-    corner_table(seeds, materials).to_csv(paths[1], index=False, float_format="%.9f",
-                                          lineterminator="\n")
-    return paths + [write_specular_corner(directory, seeds)]
+    corner_table(corner_seeds, materials).to_csv(paths[1], index=False, float_format="%.9f",
+                                                 lineterminator="\n")
+    return paths + [write_specular_corner(directory, corner_seeds)]
 
 
-def write_specular_corner(directory=None, seeds=CALIBRATION_SEEDS) -> Path:
+def write_specular_corner(directory=None, seeds=CORNER_SEEDS) -> Path:
     """The corner table of the earlier, specular-only model (`sim.sonar.SPECULAR_MODEL`), for
     comparison: data/calibration_corner_specular.csv."""
     directory = data_dir() if directory is None else Path(directory)
@@ -216,9 +264,10 @@ def write_specular_corner(directory=None, seeds=CALIBRATION_SEEDS) -> Path:
     return path
 
 
-__all__ = ["CALIBRATION_SEEDS", "SWEEPS", "CORNER_CELL", "corner_hpq", "CLEAN_TARGET", "coverage_sweep",
+__all__ = ["COVERAGE_SEEDS", "CORNER_SEEDS", "BOOTSTRAP", "BOOTSTRAP_SEED", "SWEEPS", "CORNER_CELL", "corner_hpq", "CLEAN_TARGET", "coverage_sweep",
            "coverage_fit", "best_value", "corner_exposure", "clean_corner_probability",
-           "corner_table", "calibrated_rate", "widest_answer", "write_calibration",
+           "corner_table", "calibrated_rate", "rate_interval", "rate_for", "coverage_interval",
+           "widest_answer", "write_calibration",
            "write_specular_corner"]
 
 if __name__ == "__main__":
