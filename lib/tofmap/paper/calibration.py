@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .experiments import generate
+from ..facts import METHOD_NUMBERS
+from .experiments import PAPER_EXPERIMENTS, generate
 from .paths import data_dir
 from .results import paper_tables, paper_value, run_experiment
 from .sim import materials as mat
@@ -55,6 +56,35 @@ SWEEPS = (
 #: The corner evidence: the paper's h(P,Q) of point marking in experiment 1, as a cell of
 #: data/paper_tables.csv (`corner_hpq`).
 CORNER_CELL = (1, 1, "h_pq")
+#: The cells of the paper's tables the calibration fits, as (criterion, experiment, method):
+#: the coverage column h(Q,P) of every experiment and method (the roughness), and the corner
+#: run's h(P,Q) of point marking (the trigger rate). Agreement with them is no evidence.
+TARGET_CELLS = (*(("h_qp", k, m) for k in PAPER_EXPERIMENTS for m in METHOD_NUMBERS),
+                (CORNER_CELL[2], CORNER_CELL[0], CORNER_CELL[1]))
+
+
+def is_target(criterion: str, experiment: int, method: int, paper: pd.DataFrame | None = None) -> bool:
+    """Whether a cell of the paper's tables was a calibration target (`TARGET_CELLS`): the cell
+    itself, or for H a cell whose paper value is that of a target h(P,Q) or h(Q,P) (H = 7.28 at
+    the corner, H = 9.43 for method 3 on the curved surface).
+
+    Examples
+    --------
+    >>> is_target("hausdorff", 1, 1), is_target("hausdorff", 2, 3), is_target("hausdorff", 3, 3)
+    (True, True, False)
+    >>> is_target("h_qp", 3, 2), is_target("e_mean", 1, 1)
+    (True, False)
+    """
+    if (criterion, experiment, method) in TARGET_CELLS:
+        return True
+    if criterion != "hausdorff":
+        return False
+    paper = paper_tables() if paper is None else paper
+    row = paper[(paper.experiment == experiment) & (paper.method == method)].iloc[0]
+    return any(row["hausdorff"] == row[c] and (c, experiment, method) in TARGET_CELLS
+               for c in ("h_pq", "h_qp"))
+
+
 #: Probability of a clean corner run at the calibrated trigger rate.
 CLEAN_TARGET = 0.5
 
@@ -199,6 +229,22 @@ def rate_interval(table: pd.DataFrame, target: float = CLEAN_TARGET, level: floa
     return tuple(float(v) for v in np.quantile(rates, [(1 - level) / 2, (1 + level) / 2]))
 
 
+#: The smallest probability of the paper's clean corner run a plausible trigger rate must keep.
+CLEAN_BOUND = 0.10
+
+
+def corner_evidence(directory=None) -> pd.DataFrame:
+    """The stored corner table (data/calibration_corner.csv, `corner_table` of `CORNER_SEEDS`)."""
+    return pd.read_csv((data_dir() if directory is None else Path(directory)) / "calibration_corner.csv")
+
+
+def rate_bound(probability: float = CLEAN_BOUND, table: pd.DataFrame | None = None) -> float:
+    """The highest noise-trigger rate (1/s) under which the paper's one clean corner run still
+    has probability `probability` (`rate_for` of the stored corner table): the top of the
+    rate's plausible range."""
+    return rate_for(corner_evidence() if table is None else table, probability)
+
+
 def rate_for(table: pd.DataFrame, probability: float) -> float:
     """The trigger rate (1/s) at which a clean corner run has this probability: what a rate
     must not exceed for the paper's one clean run to stay likelier than `probability`."""
@@ -264,9 +310,10 @@ def write_specular_corner(directory=None, seeds=CORNER_SEEDS) -> Path:
     return path
 
 
-__all__ = ["COVERAGE_SEEDS", "CORNER_SEEDS", "BOOTSTRAP", "BOOTSTRAP_SEED", "SWEEPS", "CORNER_CELL", "corner_hpq", "CLEAN_TARGET", "coverage_sweep",
+__all__ = ["TARGET_CELLS", "is_target", "COVERAGE_SEEDS", "CORNER_SEEDS", "BOOTSTRAP", "BOOTSTRAP_SEED", "SWEEPS", "CORNER_CELL", "corner_hpq", "CLEAN_TARGET", "coverage_sweep",
            "coverage_fit", "best_value", "corner_exposure", "clean_corner_probability",
            "corner_table", "calibrated_rate", "rate_interval", "rate_for", "coverage_interval",
+           "CLEAN_BOUND", "corner_evidence", "rate_bound",
            "widest_answer", "write_calibration",
            "write_specular_corner"]
 
