@@ -1,9 +1,10 @@
-"""Tests of tofmap.paper.calibration: the fits on coverage and on the corner evidence."""
+"""Tests of tofmap.paper.calibration: the fits on coverage and on the corner evidence, their
+samples, intervals and targets."""
 import numpy as np
 import pandas as pd
 import pytest
 
-from tofmap.paper import calibration, results
+from tofmap.paper import calibration, ensemble, experiments, results
 
 
 def test_coverage_fit_misfit_and_best_value():
@@ -19,9 +20,10 @@ def test_coverage_fit_misfit_and_best_value():
     assert fit.loc[0.2, "misfit"] == pytest.approx(0.0, abs=1e-12)     # medians = the paper's
     assert fit.loc[0.1, "misfit"] == pytest.approx(3 * np.log(2.0) ** 2)
     assert calibration.best_value(fit) == 0.2
+    assert calibration.coverage_interval(pd.DataFrame(rows), n=200) == (0.2, 0.2)
 
 
-def test_clean_corner_probability_and_its_inverse():
+def test_clean_corner_probability_and_its_inverses():
     t = pd.DataFrame({"seed": [1, 2, 3, 4], "clean": [True, True, True, False],
                       "exposure_s": [0.5, 0.6, 0.7, 0.5]})
     p = calibration.clean_corner_probability(1.0, t)
@@ -30,6 +32,16 @@ def test_clean_corner_probability_and_its_inverse():
     lam = calibration.calibrated_rate(t, 0.5)
     assert calibration.clean_corner_probability(lam, t) == pytest.approx(0.5)
     assert calibration.calibrated_rate(t, 0.8) == 0.0           # not clean that often anyway
+    assert calibration.rate_for(t, 0.5) == pytest.approx(lam)
+    lo, hi = calibration.rate_interval(t, 0.5, n=200)
+    assert 0.0 <= lo <= hi
+
+
+def test_the_calibration_seeds_are_fresh_and_enough():
+    used = {s for k in experiments.EXPERIMENTS for s in ensemble.seeds_of(k, ensemble.N_SEEDS)}
+    assert len(calibration.CORNER_SEEDS) >= 400
+    assert len(calibration.COVERAGE_SEEDS) >= 50
+    assert not used & (set(calibration.CORNER_SEEDS) | set(calibration.COVERAGE_SEEDS))
 
 
 def test_stored_calibration_gives_the_models_values():
@@ -37,7 +49,28 @@ def test_stored_calibration_gives_the_models_values():
 
     cov = pd.read_csv(calibration.data_dir() / "calibration_coverage.csv")
     for name, _, _ in calibration.SWEEPS:
-        best = calibration.best_value(calibration.coverage_fit(cov[cov.material == name]))
+        sweep = cov[cov.material == name]
+        assert set(sweep.seed) == set(calibration.COVERAGE_SEEDS)
+        best = calibration.best_value(calibration.coverage_fit(sweep))
         assert materials.ROUGHNESS[name] == pytest.approx(best * 1e-3)
-    corner = pd.read_csv(calibration.data_dir() / "calibration_corner.csv")
-    assert pytest.approx(calibration.calibrated_rate(corner), rel=0.01) == sonar.TRIGGER_RATE
+    corner = calibration.corner_evidence()
+    assert list(corner.seed) == list(calibration.CORNER_SEEDS)
+    assert pytest.approx(calibration.calibrated_rate(corner), abs=5e-3) == sonar.TRIGGER_RATE
+
+
+def test_the_rates_range_in_the_model_ensemble_is_the_evidences():
+    from tofmap.paper import robustness
+
+    rate = next(p for p in robustness.PARAMETERS if p.name == "sonar.trigger_rate")
+    corner = calibration.corner_evidence()
+    assert rate.low == pytest.approx(calibration.calibrated_rate(corner), abs=5e-3)
+    assert rate.high == pytest.approx(calibration.rate_bound(table=corner), abs=5e-3)
+
+
+def test_calibration_targets_are_the_coverage_column_and_the_corner_evidence():
+    paper = results.paper_tables()
+    targets = {(c, k, m) for c in ("e_mean", "e_median", "h_pq", "h_qp", "hausdorff")
+               for k in (1, 2, 3) for m in (1, 2, 3) if calibration.is_target(c, k, m, paper)}
+    assert {t for t in targets if t[0] == "h_qp"} == {("h_qp", k, m) for k in (1, 2, 3) for m in (1, 2, 3)}
+    assert {t for t in targets if t[0] != "h_qp"} == {("h_pq", 1, 1), ("hausdorff", 1, 1),
+                                                      ("hausdorff", 2, 3)}
