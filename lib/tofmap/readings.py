@@ -26,6 +26,7 @@ import numpy as np
 
 from .facts import PROVENANCES
 from .validation import FormatError, integer_ids, positive, radians, sonar_metres
+from .validation import flags, real_array  # dtype checks (complex, strings, words as booleans)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -88,7 +89,7 @@ class Readings:
     theta0: float | None = None
 
     def __post_init__(self):
-        xy = np.asarray(self.sensor_xy, dtype=float)
+        xy = real_array(self.sensor_xy, "Readings: sensor_xy")
         if xy.ndim == 1 and xy.size == 0:
             xy = xy.reshape(0, 2)
         if xy.ndim != 2 or xy.shape[1] != 2:
@@ -146,12 +147,9 @@ class Readings:
                     raise ValueError(f"Readings: {name} must hold integers")
             return arr.astype(np.int64)
         if dtype is bool:
-            return arr.astype(bool)
+            return flags(arr, f"Readings: {name}")
         if dtype is float:
-            try:
-                return arr.astype(np.float64)
-            except (TypeError, ValueError):
-                raise ValueError(f"Readings: {name} must be numeric") from None
+            return real_array(arr, f"Readings: {name}")
         return arr
 
     # -- size and selection ------------------------------------------------------------

@@ -24,6 +24,8 @@ an `InputWarning` instead (the command line prints it as one ``tofmap: warning:`
 """
 from __future__ import annotations
 
+import reprlib
+
 import numpy as np
 
 
@@ -60,6 +62,63 @@ class InputWarning(UserWarning):
     """A value that looks like a mistake but could be meant."""
 
 
+#: How a value read from a file is shown in a message: a few elements of a list, the start
+#: of a long string (a YAML value may alias a hundred million strings; its repr() would be
+#: gigabytes).
+_BRIEF = reprlib.Repr()  # (Python 3.11's takes no keywords)
+for _key, _value in dict(maxlevel=2, maxtuple=4, maxlist=4, maxarray=4, maxdict=4, maxset=4,
+                         maxfrozenset=4, maxdeque=4, maxstring=60, maxlong=40, maxother=60).items():
+    setattr(_BRIEF, _key, _value)
+
+
+def brief(value) -> str:
+    """A short repr of `value` for a message, never longer than about 200 characters, with
+    non-printable characters escaped (as repr escapes them).
+
+    Examples
+    --------
+    >>> brief(["m"] * 10**8), len(brief("a" * 10**6))
+    ("['m', 'm', 'm', 'm', ...]", 60)
+    >>> print(brief("\\x1b[31mred"))
+    '\\x1b[31mred'
+    """
+    text = _BRIEF.repr(value)
+    return text if len(text) <= 200 else text[:197] + "..."
+
+
+def exact_float64(arr: np.ndarray, name: str) -> None:
+    """ValueError when some value of an integer or extended-precision array has no exact
+    float64: integers beyond 2^53 (2^53 + 1 is no float64) and long doubles would be
+    rounded without a word, so that points 512 apart near 2^62 became 0 apart.
+
+    Examples
+    --------
+    >>> exact_float64(np.array([2**53, 2**62 + 512]), "P")
+    Traceback (most recent call last):
+        ...
+    ValueError: P: 1 value(s) that float64 cannot hold exactly (first 4611686018427388416 at flat index 1, ...
+    >>> exact_float64(np.array([2**62, -3]), "P")  # powers of two and small integers are exact
+    """
+    if arr.dtype.kind in "iu" and arr.dtype.itemsize > 4 and arr.size:
+        f = arr.astype(np.float64)
+        limit = 2.0 ** (63 if arr.dtype.kind == "i" else 64)
+        big = np.abs(f) >= limit  # rounded up past the integer type: surely not exact
+        back = np.where(big, 0, f).astype(arr.dtype)
+        bad = big | (back != arr)
+    elif arr.dtype.kind in "fc" and np.finfo(arr.dtype).nmant > 52 and arr.size:
+        with np.errstate(over="ignore", invalid="ignore"):
+            f = arr.astype(np.float64)
+            bad = (f.astype(arr.dtype) != arr) & ~np.isnan(arr)
+    else:
+        return
+    if bad.any():
+        i = int(np.flatnonzero(bad.reshape(-1))[0])
+        value = arr.reshape(-1)[i]
+        raise ValueError(f"{name}: {int(bad.sum())} value(s) that float64 cannot hold exactly "
+                         f"(first {value} at flat index {i}, would be {float(value)!r}); "
+                         "convert them to float64 first if rounding is meant")
+
+
 def as_points(points, name: str = "points", min_points: int = 1) -> np.ndarray:
     """Return `points` as a float array of shape (N, 2) or (N, 3), or raise ValueError.
 
@@ -85,6 +144,7 @@ def as_points(points, name: str = "points", min_points: int = 1) -> np.ndarray:
     if arr.shape[0] < min_points:
         what = "is empty" if arr.shape[0] == 0 else f"has {arr.shape[0]} point(s)"
         raise ValueError(f"{name}: {what}; at least {min_points} point(s) needed")
+    exact_float64(arr, name)
     arr = arr.astype(np.float64, copy=False)
     bad = ~np.isfinite(arr).all(axis=1)
     if bad.any():
@@ -112,9 +172,9 @@ def positive(value, name: str) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise ValueError(f"{name} must be a number, got {brief(value)}") from None
     if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        raise ValueError(f"{name} must be a finite number > 0, got {brief(value)}")
     return v
 
 
@@ -131,13 +191,13 @@ def flag(value, name: str) -> bool:
             return True
         if word in ("false", "no", "off", "0"):
             return False
-    raise FormatError(f"{name} must be true or false, got {value!r}")
+    raise FormatError(f"{name} must be true or false, got {brief(value)}")
 
 
 def whole_number(value, name: str) -> int:
     """An integer setting (``version: 1``); 1.0 is accepted, 1.5, "abc", [1] and True are not."""
     if isinstance(value, (bool, np.bool_)):
-        raise FormatError(f"{name} must be an integer, got {value!r}")
+        raise FormatError(f"{name} must be an integer, got {brief(value)}")
     if isinstance(value, (int, np.integer)):
         return int(value)
     if isinstance(value, (float, np.floating)) and np.isfinite(value) and float(value).is_integer():
@@ -147,12 +207,14 @@ def whole_number(value, name: str) -> int:
             return int(value.strip())
         except ValueError:
             pass
-    raise FormatError(f"{name} must be an integer, got {value!r}")
+    raise FormatError(f"{name} must be an integer, got {brief(value)}")
 
 
 def integer_ids(values, name: str) -> np.ndarray:
     """Integer identifiers (sensor ids) as int64; 0.7 or NaN is a FormatError, never truncated."""
     arr = np.asarray(values)
+    if np.iscomplexobj(arr):
+        raise FormatError(f"{name} must hold integers, got complex values")
     if arr.size and not np.issubdtype(arr.dtype, np.integer):
         try:
             f = arr.astype(np.float64)
@@ -162,9 +224,76 @@ def integer_ids(values, name: str) -> np.ndarray:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             value = arr.flat[i].item() if hasattr(arr.flat[i], "item") else arr.flat[i]
-            raise FormatError(f"{name} must hold integers, got {value!r} (row {i + 1})")
+            raise FormatError(f"{name} must hold integers, got {brief(value)} (row {i + 1})")
         arr = f
     return arr.astype(np.int64)
+
+
+def real_array(values, name: str) -> np.ndarray:
+    """`values` as a float64 array of real numbers, or ValueError naming `name`: complex
+    numbers (whose imaginary part float64 would drop), strings, objects that are not numbers,
+    and integers or long doubles that float64 cannot hold exactly are refused, never
+    converted silently. Booleans are 1.0 and 0.0.
+
+    Examples
+    --------
+    >>> real_array([1, 2.5], "los").tolist()
+    [1.0, 2.5]
+    >>> real_array([1 + 1j], "los")
+    Traceback (most recent call last):
+        ...
+    ValueError: los: must hold real numbers, got complex values
+    >>> real_array(["0.1"], "los")
+    Traceback (most recent call last):
+        ...
+    ValueError: los: must hold real numbers, got dtype <U3
+    """
+    try:
+        arr = np.asarray(values)
+        if arr.dtype == object:  # numbers held as objects: look at what they are
+            arr = np.asarray(arr.tolist())
+    except (TypeError, ValueError) as exc:  # ragged nested lists
+        raise ValueError(f"{name}: cannot be read as an array of numbers ({brief(str(exc))})") from None
+    if np.iscomplexobj(arr):
+        raise ValueError(f"{name}: must hold real numbers, got complex values")
+    if not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+        raise ValueError(f"{name}: must hold real numbers, got dtype {arr.dtype}")
+    exact_float64(arr, name)
+    return arr.astype(np.float64)
+
+
+_TRUE, _FALSE = ("true", "yes", "on", "1", "1.0"), ("false", "no", "off", "0", "0.0")
+
+
+def flags(values, name: str) -> np.ndarray:
+    """Yes/no values as a bool array: True/False, 1/0 or the words of `flag` (true/false,
+    yes/no, on/off, any case). Anything else ("maybe", 2, NaN) is a ValueError, never read
+    as True the way ``bool("no")`` is.
+
+    Examples
+    --------
+    >>> flags(["no", "Yes", 1, False], "echo").tolist()
+    [False, True, True, False]
+    >>> flags(["nope"], "echo")
+    Traceback (most recent call last):
+        ...
+    ValueError: echo: must hold true/false or 1/0, got 'nope' (row 0)
+    """
+    arr = np.asarray(values)
+    if arr.dtype == bool:
+        return arr.copy()
+    if np.issubdtype(arr.dtype, np.number) and not np.iscomplexobj(arr):
+        bad = (arr != 0) & (arr != 1)
+        true = arr == 1
+    else:
+        text = np.char.lower(np.char.strip(arr.astype(str)))
+        true = np.isin(text, _TRUE)
+        bad = ~(true | np.isin(text, _FALSE))
+    if bad.any():
+        i = int(np.flatnonzero(bad.reshape(-1))[0])
+        raise ValueError(f"{name}: must hold true/false or 1/0, got {brief(arr.reshape(-1)[i].item())}"
+                         f" (row {i})")
+    return np.asarray(true, dtype=bool)
 
 
 #: Largest |angle| a radian column may hold (a full turn); beyond it the values are degrees.
@@ -206,5 +335,5 @@ def sonar_metres(values, name: str, hint: str = "") -> np.ndarray:
 
 __all__ = ["InputError", "FormatError", "NotAFileError", "LimitError", "UnitError", "OutputError",
            "MissingExtraError", "InputWarning", "as_points", "as_point_pair", "positive", "flag",
-           "whole_number", "integer_ids", "radians", "sonar_metres", "TWO_PI",
-           "SONAR_MEDIAN_LIMIT"]
+           "whole_number", "integer_ids", "real_array", "flags", "brief", "exact_float64",
+           "radians", "sonar_metres", "TWO_PI", "SONAR_MEDIAN_LIMIT"]
