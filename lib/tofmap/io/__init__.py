@@ -9,17 +9,20 @@
 - `robots`: mounting presets of common robots (Pioneer rings, the Nomad 200);
 - `rosbag`, `bagmsgs`, `laserscan`: the same from a ROS 1 or ROS 2 bag, and the laser's
   reference map from its scans;
-- `files`: what every reader and writer shares (regular files only, size limits, safe YAML,
-  optional packages, checked and atomic writes).
+- `files`: what every reader and writer shares (regular files only, size limits, optional
+  packages, checked and atomic writes); `lines`: text lines read with bounds; `yamlsafe`:
+  YAML without Python objects or alias bombs; `baglimits`: a bag's files checked and its
+  decompression bounded.
 
 Every format is documented in docs/file_formats.md; every problem is one of the exception
 types of `tofmap.validation`, with a message that starts with the file's name.
 """
-from .files import (LIMITS, Limits, OutputPlan, atomic_path, limits, need, read_yaml, shown,
+from .files import (LIMITS, Limits, OutputPlan, atomic_path, limits, need, shown,
                     writable_target)
 from .maps import (EXTENSIONS, FORMATS, format_for, output_plan, read_map, read_npy, read_ply,
                    read_text, write_map, write_npy, write_ply, write_text)
 from .rosmap import map_outputs, occupied_cells, read_pgm, read_ros_map, write_ros_map
+from .yamlsafe import read_yaml
 
 __all__ = ["FORMATS", "EXTENSIONS", "format_for", "read_map", "write_map", "output_plan",
            "read_text", "write_text", "read_npy", "write_npy", "read_ply", "write_ply", "read_pgm",

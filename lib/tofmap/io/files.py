@@ -54,19 +54,26 @@ class Limits:
         Pillow's own "decompression bomb" check is replaced by this one.
     readings : 10 million
         Sonar readings of one log or readings file.
+    chunk_bytes : 256 MiB
+        One chunk or message of a ROS bag once decompressed (a 20 KB bz2 chunk may inflate
+        to 13 GB), checked while it is decompressed, before the memory is spent. A ROS 2
+        storage file compressed as a whole is decompressed to a temporary file within
+        `file_bytes`.
     """
 
     file_bytes: int = 2 * 1024**3
     points: int = 50_000_000
     pixels: int = 250_000_000
     readings: int = 10_000_000
+    chunk_bytes: int = 256 * 1024**2
 
 
 #: The limits in force (module-wide); change them with `limits`.
 LIMITS = Limits()
 #: The command-line option that raises each limit, for the messages.
 LIMIT_OPTIONS = {"file_bytes": "--max-file-mb", "points": "--max-points",
-                 "pixels": "--max-pixels", "readings": "--max-readings"}
+                 "pixels": "--max-pixels", "readings": "--max-readings",
+                 "chunk_bytes": "--max-chunk-mb"}
 
 
 @contextmanager
@@ -93,8 +100,9 @@ def check_limit(name: str, value: int, source, what: str) -> None:
     """LimitError when `value` exceeds ``LIMITS.<name>``; the message names the option."""
     limit = getattr(LIMITS, name)
     if value > limit:
-        shown_value = f"{value / 1e6:.1f} MB" if name == "file_bytes" else f"{value:,}"
-        shown_limit = f"{limit / 1e6:.0f} MB" if name == "file_bytes" else f"{limit:,}"
+        sized = name.endswith("_bytes")
+        shown_value = f"{value / 1e6:.1f} MB" if sized else f"{value:,}"
+        shown_limit = f"{limit / 1e6:.0f} MB" if sized else f"{limit:,}"
         raise LimitError(f"{shown(source)}: {what} ({shown_value}) exceed the limit of {shown_limit}"
                          f"; raise it with {LIMIT_OPTIONS[name]} (tofmap.io.limits({name}=...))")
 
@@ -185,26 +193,6 @@ def need(module: str, path=None):
                                 f"pip install 'tofmap[{extra}]'") from None
 
 
-def read_yaml(path, what: str = "YAML file") -> dict:
-    """A YAML file that must hold a mapping, read safely; errors name the file."""
-    from ..validation import FormatError
-
-    path = Path(path)
-    yaml = need("yaml", path)
-    text = read_text_file(path)
-    try:
-        meta = yaml.safe_load(text)
-    except (yaml.YAMLError, RecursionError, ValueError) as exc:
-        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise FormatError(f"{shown(path)}: not a readable {what} ({shown(first)})") from None
-    if meta is None:
-        raise FormatError(f"{shown(path)}: the file is empty")
-    if not isinstance(meta, dict):
-        raise FormatError(f"{shown(path)}: expected a {what} holding a mapping, got "
-                          f"{type(meta).__name__}")
-    return meta
-
-
 # -- writing ---------------------------------------------------------------------------
 def _same_file(a: Path, b: Path) -> bool:
     try:
@@ -217,6 +205,31 @@ def _read_only(path: Path, st) -> bool:
     # the mode bits, not os.access: a superuser may write anything, a read-only file still
     # says its owner wants it kept
     return not (st.st_mode & 0o222) or not os.access(path, os.W_OK)
+
+
+@contextmanager
+def deferred_signals():
+    """Inside the block, the signals that stop a command (SIGINT, SIGTERM, SIGHUP, SIGQUIT)
+    wait: they are delivered, and raise, when it ends. For the few steps that must not be
+    cut in two (a temporary file made and recorded; a set of files moved into place).
+
+    Examples
+    --------
+    >>> with deferred_signals():
+    ...     pass  # a Ctrl-C here would be raised after the block
+    """
+    import signal
+
+    names = ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT")
+    sigs = {getattr(signal, n) for n in names if hasattr(signal, n)}
+    if not hasattr(signal, "pthread_sigmask"):  # (Windows)
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @dataclasses.dataclass
@@ -293,17 +306,19 @@ class OutputPlan:
         try:
             for path, *_ in self.targets:
                 path.parent.mkdir(parents=True, exist_ok=True)
-                fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.",
-                                           suffix=suffixes.get(path, ".tmp"), dir=path.parent)
+                with deferred_signals():  # a temporary file is made and recorded, or neither
+                    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.",
+                                               suffix=suffixes.get(path, ".tmp"), dir=path.parent)
+                    temps[path] = Path(tmp)
                 os.close(fd)
-                temps[path] = Path(tmp)
             try:
                 yield dict(temps)
             except OSError as exc:
                 target = next((p for p, t in temps.items() if exc.filename in (str(t), t)), None)
                 target = target or self.targets[0][0]
                 raise OutputError(f"{shown(target)}: cannot write ({exc.strerror or exc})") from None
-            self._commit(temps)
+            with deferred_signals():  # every target moved, or none: never half a set
+                self._commit(temps)
         except OSError as exc:
             raise OutputError(f"{shown(self.targets[0][0])}: cannot write "
                               f"({exc.strerror or exc})") from None
@@ -368,5 +383,5 @@ def atomic_path(path, suffix: str = ".tmp", inputs=()):
 
 
 __all__ = ["shown", "Limits", "LIMITS", "LIMIT_OPTIONS", "limits", "check_limit", "existing",
-           "read_bytes", "decode_text", "read_text_file", "need", "read_yaml", "OutputPlan",
-           "writable_target", "atomic_path"]
+           "read_bytes", "decode_text", "read_text_file", "need", "OutputPlan",
+           "writable_target", "atomic_path", "deferred_signals"]

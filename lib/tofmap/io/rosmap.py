@@ -10,8 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from ..grid import pixel_index
-from ..validation import FormatError, LimitError, OutputError, as_points, flag, positive
-from .files import OutputPlan, check_limit, existing, need, read_bytes, read_yaml, shown
+from ..validation import (FormatError, LimitError, OutputError, as_points, brief, flag,
+                          positive)
+from .files import OutputPlan, check_limit, existing, need, read_bytes, shown
+from .yamlsafe import read_yaml
 
 
 def _pgm_tokens(data: bytes, count: int, pos: int):
@@ -104,21 +106,27 @@ def read_pgm(path) -> tuple[np.ndarray, int]:
     return img, maxval
 
 
+#: The image formats map_server reads (SDL_image's) that Pillow decodes; others (DDS, ICNS,
+#: PSD ...) are refused before a decoder runs.
+IMAGE_FORMATS = ("PNG", "BMP", "GIF", "JPEG", "TIFF", "PPM", "TGA", "WEBP", "PCX", "XPM")
+
+
 def _read_image(path) -> tuple[np.ndarray, int]:
     """A map image as grey levels in its own dtype (uint8 or uint16, never widened): PGM by
-    our reader, other formats (PNG ...) by Pillow, with the size checked from the header
-    before the pixels are decoded (``LIMITS.pixels`` replaces Pillow's bomb check)."""
+    our reader, other formats (`IMAGE_FORMATS`: PNG ...) by Pillow, with the size checked
+    from the header before the pixels are decoded (``LIMITS.pixels`` replaces Pillow's bomb
+    check); any failure of a decoder is a FormatError naming the image."""
     path = existing(path, "map image")
     if path.suffix.lower() == ".pgm":
         return read_pgm(path)
-    from PIL import Image, UnidentifiedImageError  # Pillow comes with matplotlib
+    from PIL import Image  # Pillow comes with matplotlib
 
     old = Image.MAX_IMAGE_PIXELS
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             Image.MAX_IMAGE_PIXELS = None
-            with Image.open(path) as im:
+            with Image.open(path, formats=IMAGE_FORMATS) as im:
                 width, height = im.size
                 check_limit("pixels", width * height, path, f"the image's {width} x {height} pixels")
                 if im.mode in ("I;16", "I;16B", "I;16L", "I;16N"):
@@ -130,10 +138,11 @@ def _read_image(path) -> tuple[np.ndarray, int]:
                     arr = arr.astype(np.uint16)
                 else:
                     arr = np.asarray(im if im.mode == "L" else im.convert("L"))
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError, Image.DecompressionBombError) as exc:
-        if isinstance(exc, (FormatError, LimitError)):
-            raise
-        raise FormatError(f"{shown(path)}: not a readable image ({shown(exc)})") from None
+    except (FormatError, LimitError, MemoryError):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a decoder of a crafted file may raise anything
+        text = " ".join(str(exc).split()) or type(exc).__name__
+        raise FormatError(f"{shown(path)}: not a readable image ({shown(brief(text)[1:-1])})") from None
     finally:
         Image.MAX_IMAGE_PIXELS = old
     if arr.dtype == np.uint8:
@@ -198,7 +207,7 @@ def _fraction(meta, key, default, path) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise FormatError(f"{shown(path)}: {key} must be a number, got {shown(repr(value))}") from None
+        raise FormatError(f"{shown(path)}: {key} must be a number, got {brief(value)}") from None
     if not 0.0 <= v <= 1.0:
         raise FormatError(f"{shown(path)}: {key} must lie in [0, 1], got {v!r}")
     return v
@@ -247,7 +256,7 @@ def read_ros_map(path) -> np.ndarray:
         raise FormatError(f"{shown(path)}: resolution must be a finite number > 0, got {resolution!r}")
     raw_origin = meta["origin"]
     if not isinstance(raw_origin, (list, tuple)) or len(raw_origin) not in (2, 3):
-        raise FormatError(f"{shown(path)}: origin must be [x, y, yaw], got {shown(repr(raw_origin))}")
+        raise FormatError(f"{shown(path)}: origin must be [x, y, yaw], got {brief(raw_origin)}")
     origin = [_number({"origin": v}, "origin", path) for v in raw_origin]
     if not all(math.isfinite(v) for v in origin):
         raise FormatError(f"{shown(path)}: origin must be finite numbers, got {origin!r}")
@@ -257,11 +266,11 @@ def read_ros_map(path) -> np.ndarray:
     negate = flag(meta.get("negate", 0), f"{shown(path)}: negate")
     mode = meta.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
-        raise FormatError(f"{shown(path)}: unknown map mode {shown(repr(mode))}; use trinary, scale "
+        raise FormatError(f"{shown(path)}: unknown map mode {brief(mode)}; use trinary, scale "
                           "or raw")
-    if not isinstance(meta["image"], str) or not meta["image"].strip():
+    if not isinstance(meta["image"], str) or not meta["image"].strip() or "\0" in meta["image"]:
         raise FormatError(f"{shown(path)}: image must name the map's image file, got "
-                          f"{shown(repr(meta['image']))}")
+                          f"{brief(meta['image'])}")
     image_path = Path(meta["image"])
     if not image_path.is_absolute():
         image_path = path.parent / image_path
@@ -287,9 +296,13 @@ def _number(meta, key, path) -> float:
     if isinstance(value, bool):
         raise FormatError(f"{shown(path)}: {key} must be a number, got {value!r}")
     try:
-        return float(value)
-    except (TypeError, ValueError):
-        raise FormatError(f"{shown(path)}: {key} must be a number, got {shown(repr(value))}") from None
+        number = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise FormatError(f"{shown(path)}: {key} must be a number, got {brief(value)}") from None
+    if isinstance(value, int) and math.isfinite(number) and int(number) != value:
+        raise FormatError(f"{shown(path)}: {key} holds the integer {brief(value)}, which float64 "
+                          "cannot hold exactly; write it as a float if rounding is meant")
+    return number
 
 
 def _map_yaml_names(yaml_path: Path, image: Path) -> bool:

@@ -33,8 +33,9 @@ import numpy as np
 import pandas as pd
 
 from ..readings import Readings, half_angle
-from ..validation import FormatError, flag, whole_number
-from .files import OutputPlan, existing, read_yaml, shown
+from ..validation import FormatError, brief, flag, whole_number
+from .files import OutputPlan, existing, shown
+from .yamlsafe import read_yaml
 from .sonartables import (MOUNTING_COLUMNS, POSE_COLUMNS, RANGE_COLUMNS, _table, check_tables,
                           interpolate_poses, to_readings)
 from .text import read_table
@@ -94,7 +95,7 @@ def _option(meta, key, path, convert):
     try:
         return convert(meta[key])
     except (TypeError, ValueError):
-        raise FormatError(f"{shown(path)}: {key} must be a number, got {shown(repr(meta[key]))}") from None
+        raise FormatError(f"{shown(path)}: {key} must be a number, got {brief(meta[key])}") from None
 
 
 def read_log(path) -> SonarLog:
@@ -144,16 +145,13 @@ def read_log(path) -> SonarLog:
     if missing:
         raise FormatError(f"{shown(path)}: the manifest lacks {', '.join(missing)}")
     range_unit, angle_unit = meta.get("range_unit", "m"), meta.get("angle_unit", "rad")
-    if range_unit not in _UNITS:
-        raise FormatError(f"{shown(path)}: unknown range_unit {shown(repr(range_unit))}; use one of "
-                          f"{list(_UNITS)}")
-    if angle_unit not in _ANGLES:
-        raise FormatError(f"{shown(path)}: unknown angle_unit {shown(repr(angle_unit))}; use one of "
-                          f"{list(_ANGLES)}")
+    for key, unit, units in (("range_unit", range_unit, _UNITS), ("angle_unit", angle_unit, _ANGLES)):
+        if not isinstance(unit, str) or unit not in units:  # (a list is no key of a dict)
+            raise FormatError(f"{shown(path)}: unknown {key} {brief(unit)}; use one of {list(units)}")
     tables = {}
     for what, cols in (("poses", POSE_COLUMNS), ("mountings", MOUNTING_COLUMNS), ("ranges", RANGE_COLUMNS)):
-        if not isinstance(meta[what], str):
-            raise FormatError(f"{shown(path)}: {what} must name a CSV file, got {shown(repr(meta[what]))}")
+        if not isinstance(meta[what], str) or not meta[what].strip():
+            raise FormatError(f"{shown(path)}: {what} must name a CSV file, got {brief(meta[what])}")
         csv = path.parent / meta[what]
         tables[what] = _table(_read_csv(csv, what, path), cols, shown(csv))
     scale, ascale = _UNITS[range_unit], _ANGLES[angle_unit]
@@ -165,16 +163,16 @@ def read_log(path) -> SonarLog:
         max_range = _option(meta, "max_range", path, float) * scale
         if not (np.isfinite(max_range) and max_range > 0):
             raise FormatError(f"{shown(path)}: max_range must be a finite number > 0, got "
-                              f"{meta['max_range']!r}")
+                              f"{brief(meta['max_range'])}")
     options = {}
     for key in ("drop_repeats", "strict"):
         if key in meta:
             options[key] = flag(meta[key], f"{shown(path)}: {key}")
     for key, allowed in (("no_echo", ("drop", "mark")), ("interpolation", ("linear", "previous"))):
         if key in meta:
-            if meta[key] not in allowed:
+            if not isinstance(meta[key], str) or meta[key] not in allowed:
                 raise FormatError(f"{shown(path)}: {key} must be one of {list(allowed)}, got "
-                                  f"{shown(repr(meta[key]))}")
+                                  f"{brief(meta[key])}")
             options[key] = meta[key]
     if meta.get("theta0") is not None:
         options["theta0"] = half_angle(_option(meta, "theta0", path, float) * ascale,
