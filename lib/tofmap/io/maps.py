@@ -25,6 +25,7 @@ clobbered file.
 from __future__ import annotations
 
 from pathlib import Path
+from tokenize import TokenError
 
 import numpy as np
 
@@ -194,8 +195,10 @@ def _npy_header(path):
                 shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
             else:
                 raise ValueError(f"unsupported .npy version {version}")
-        except (ValueError, OSError, EOFError, SyntaxError, TypeError) as exc:
-            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(exc)})") from None
+        except (ValueError, OSError, EOFError, SyntaxError, TypeError, TokenError, RecursionError,
+                MemoryError) as exc:  # numpy parses the header as a Python literal
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(text[:200])})") from None
         offset = fh.tell()
     if dtype.hasobject or not (np.issubdtype(dtype, np.number) or dtype == bool):
         raise FormatError(f"{shown(path)}: the .npy array holds {dtype}, not numbers")
@@ -237,7 +240,7 @@ def read_npy(path) -> np.ndarray:
     _npy_header(path)
     try:
         arr = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError) as exc:
+    except (ValueError, OSError, EOFError, SyntaxError, TypeError, TokenError) as exc:
         raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(exc)})") from None
     return as_points(arr, name=shown(path))
 

@@ -14,6 +14,8 @@ import numpy as np
 from ..validation import FormatError, as_points
 from .files import atomic_path, check_limit, existing, need, shown
 
+#: Longest PLY header read (its comments included), bytes: 16 MiB.
+MAX_HEADER = 16 * 1024**2
 _PLY_SIZES = {"char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
               "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4,
               "float32": 4, "double": 8, "float64": 8}
@@ -25,10 +27,13 @@ def _ply_header(path):
     size = path.stat().st_size
     with open(path, "rb") as fh:
         head = fh.read(65536)
-    end = head.find(b"end_header")
+        # comments may fill a header: read on, up to MAX_HEADER, to its end_header line
+        while (end := head.find(b"end_header")) < 0 and head.startswith(b"ply") \
+                and len(head) < MAX_HEADER and (more := fh.read(min(len(head), MAX_HEADER))):
+            head += more
     if not head.startswith(b"ply") or end < 0:
         raise FormatError(f"{shown(path)}: not a readable PLY file (no 'ply ... end_header' header"
-                          " in its first 64 KB)")
+                          f" in its first {min(len(head), MAX_HEADER):,} bytes)")
     body = size - (head.index(b"\n", end) + 1 if b"\n" in head[end:] else end + 10)
     lines = head[:end].decode("ascii", errors="replace").splitlines()
     fmt = next((ln.split()[1] for ln in lines if ln.startswith("format") and len(ln.split()) > 1), "")

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, UnitError, integer_ids
+from ..validation import FormatError, UnitError, brief, integer_ids
 from .files import shown
 from .text import read_table
 
@@ -146,7 +146,7 @@ def robot(name: str) -> Robot:
     """
     presets = robots()
     if name not in presets:
-        raise ValueError(f"--robot: unknown robot {shown(repr(name))}; use one of {', '.join(ROBOTS)}")
+        raise ValueError(f"--robot: unknown robot {brief(name)}; use one of {', '.join(ROBOTS)}")
     return presets[name]
 
 
@@ -205,9 +205,15 @@ def read_mountings(path, angle_unit: str = "rad") -> pd.DataFrame:
     >>> tmp.cleanup()
     """
     if angle_unit not in ("rad", "deg"):
-        raise ValueError(f"--angle-unit: use rad or deg, got {shown(repr(angle_unit))}")
+        raise ValueError(f"--angle-unit: use rad or deg, got {brief(angle_unit)}")
     df = read_table(path, "mountings table")
-    df = df.rename(columns={"x_m": "x", "y_m": "y", "angle_rad": "angle", "angle_deg": "angle"})
+    aliases = {"x_m": "x", "y_m": "y", "angle_rad": "angle", "angle_deg": "angle"}
+    for name in ("x", "y", "angle"):
+        both = [c for c in df.columns if c == name or aliases.get(c) == name]
+        if len(both) > 1:  # renamed alike, one would hide the other
+            raise FormatError(f"{shown(path)}: the columns {', '.join(both)} all give the "
+                              f"mounting's {name}; keep one")
+    df = df.rename(columns=aliases)
     missing = [c for c in ("sensor_id", "x", "y", "angle") if c not in df.columns]
     if missing:
         raise FormatError(f"{shown(path)}: missing column(s) {missing}; expected sensor_id, x_m, y_m, "
@@ -217,7 +223,7 @@ def read_mountings(path, angle_unit: str = "rad") -> pd.DataFrame:
         if values.isna().any():
             i = int(np.flatnonzero(values.isna().to_numpy())[0])
             raise FormatError(f"{shown(path)}: column {c!r} has the non-numeric value "
-                              f"{shown(repr(df[c].iloc[i]))} (row {i + 1})")
+                              f"{brief(df[c].iloc[i])} (row {i + 1})")
         df[c] = values.astype(float)
     if angle_unit == "deg":
         df["angle"] = np.radians(df["angle"])

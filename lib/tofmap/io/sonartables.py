@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from ..readings import Readings, half_angle, wrap
-from ..validation import FormatError, UnitError, flag, integer_ids, radians, sonar_metres
+from ..validation import FormatError, UnitError, brief, flag, integer_ids, radians, sonar_metres
 from .files import check_limit, shown
 
 #: The columns of each table.
@@ -49,7 +49,7 @@ def _table(df, columns, source) -> pd.DataFrame:
         if bad.any():
             i = int(np.flatnonzero(bad.to_numpy())[0])
             raise FormatError(f"{source}: column {c!r} has the non-numeric value "
-                              f"{shown(repr(df[c].iloc[i]))} (row {i + 1})")
+                              f"{brief(df[c].iloc[i])} (row {i + 1})")
         df[c] = values.astype(float)
         if c == "sensor_id":
             df[c] = integer_ids(df[c].to_numpy(), f"{source}: column 'sensor_id'")
@@ -81,7 +81,7 @@ def interpolate_poses(poses, t, method: str = "linear", source: str = "poses"):
     [[0.0, 0.0, 1.5708]]
     """
     if method not in ("linear", "previous"):
-        raise FormatError(f"{source}: unknown pose interpolation {shown(repr(method))}; use 'linear' "
+        raise FormatError(f"{source}: unknown pose interpolation {brief(method)}; use 'linear' "
                           "or 'previous'")
     pt = poses["t"].to_numpy(float)
     if np.any(np.diff(pt) <= 0):
@@ -219,7 +219,7 @@ def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
     ([True, True, False], [0.5, 1.0, 1.5])
     """
     if no_echo not in ("drop", "mark"):
-        raise FormatError(f"{source}: no_echo must be 'drop' or 'mark', got {shown(repr(no_echo))}")
+        raise FormatError(f"{source}: no_echo must be 'drop' or 'mark', got {brief(no_echo)}")
     if max_range is not None and not (np.isfinite(max_range) and max_range > 0):
         raise FormatError(f"{source}: max_range must be a finite number > 0, got {max_range!r}")
     drop_repeats = flag(drop_repeats, f"{source}: drop_repeats")
