@@ -78,7 +78,25 @@ def frame_of(msg) -> str:
 
 
 def cloud_xy(msg) -> np.ndarray:
-    """The (x, y) of every point of a PointCloud or PointCloud2 message, in its frame."""
+    """The (x, y) of every point of a PointCloud or PointCloud2 message, in its frame.
+
+    A PointCloud2's size claims (width x height points of point_step bytes, fields at their
+    offsets) are checked against the bytes it holds before anything is allocated: a 2 KB
+    message may claim 4e9 points.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as M
+    >>> data = np.array([[1.0, 2.0], [3.0, 4.0]], "<f4").view(np.uint8).ravel()
+    >>> fields = [M(name="x", offset=0, datatype=7), M(name="y", offset=4, datatype=7)]
+    >>> cloud = M(fields=fields, is_bigendian=False, width=2, height=1, point_step=8, data=data)
+    >>> cloud_xy(cloud).tolist()
+    [[1.0, 2.0], [3.0, 4.0]]
+    >>> cloud_xy(M(fields=fields, is_bigendian=False, width=10**9, height=4, point_step=8, data=data))
+    Traceback (most recent call last):
+        ...
+    ValueError: a PointCloud2 claims 4,000,000,000 points of 8 bytes, but holds 16 bytes
+    """
     if hasattr(msg, "points"):  # sensor_msgs/PointCloud: geometry_msgs/Point32[]
         return np.array([(p.x, p.y) for p in msg.points], dtype=float).reshape(-1, 2)
     fields = {f.name: f for f in msg.fields}
@@ -86,15 +104,23 @@ def cloud_xy(msg) -> np.ndarray:
         raise ValueError("the PointCloud2 has no x and y fields")
     types = {7: "f4", 8: "f8"}  # PointField FLOAT32, FLOAT64
     order = ">" if msg.is_bigendian else "<"
-    n = int(msg.width) * int(msg.height)
+    n, step = int(msg.width) * int(msg.height), int(msg.point_step)
     data = np.asarray(msg.data, dtype=np.uint8).tobytes()
-    out = np.empty((n, 2))
-    for col, name in enumerate("xy"):
+    for name in "xy":
         f = fields[name]
         if f.datatype not in types:
             raise ValueError(f"the PointCloud2 field {name} has datatype {f.datatype}, not a float")
+        if not 0 <= int(f.offset) <= step - np.dtype(types[f.datatype]).itemsize:
+            raise ValueError(f"the PointCloud2 field {name} lies at offset {f.offset}, outside its "
+                             f"points of {step} bytes")
+    if n and n * step > len(data):
+        raise ValueError(f"a PointCloud2 claims {n:,} points of {step} bytes, but holds "
+                         f"{len(data):,} bytes")
+    out = np.empty((n, 2))
+    for col, name in enumerate("xy"):
+        f = fields[name]
         out[:, col] = np.ndarray((n,), dtype=order + types[f.datatype], buffer=data,
-                                 offset=f.offset, strides=(msg.point_step,))
+                                 offset=int(f.offset), strides=(step,))
     return out
 
 

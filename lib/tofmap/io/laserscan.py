@@ -190,6 +190,25 @@ def read_view(path) -> pd.DataFrame:
     return df[list(VIEW_COLUMNS)]
 
 
+def _check_values(path, poses, scans, mount, laser_topic, pose_topic) -> None:
+    """NaN or infinite poses, mountings and scan angles of a bag are the bag's fault: said
+    here, naming it, not later as points at infinity of the reference about to be written."""
+    bad = ~np.isfinite(poses[["t", "x", "y", "theta"]].to_numpy(float)).all(axis=1)
+    if bad.any():
+        raise FormatError(f"{shown(path)}: the pose topic {shown(pose_topic)} holds NaN or infinite "
+                          f"values ({int(bad.sum())} poses; first at t = {poses['t'].iloc[int(np.argmax(bad))]})")
+    if not np.isfinite(np.asarray(mount, dtype=float)).all():
+        raise FormatError(f"{shown(path)}: the laser's mounting {tuple(mount)} (from /tf) holds NaN "
+                          "or infinite values")
+    for t, angle_min, step, range_min, range_max, ranges in scans:
+        if not (np.isfinite(t) and np.isfinite(angle_min) and np.isfinite(step)):
+            raise FormatError(f"{shown(path)}: a scan on {shown(laser_topic)} (t = {t}) has a NaN or "
+                              f"infinite angle_min or angle_increment ({angle_min}, {step})")
+        if step == 0 and len(ranges) > 1:
+            raise FormatError(f"{shown(path)}: a scan on {shown(laser_topic)} (t = {t}) has "
+                              f"angle_increment 0 for its {len(ranges)} beams: no laser scan")
+
+
 def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_frame=None,
                    interpolation: str = "linear"):
     """The laser reference of a ROS bag: (points (N, 2) m, view table, report).
@@ -232,19 +251,21 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
                 tf.add(msg)
     report = {"laser": str(laser), "pose": str(pose)}
     if not scans:
-        raise FormatError(f"{shown(path)}: no messages on the laser topic {laser.topic}")
+        raise FormatError(f"{shown(path)}: no messages on the laser topic {shown(laser.topic)}")
     if not poses:
-        raise FormatError(f"{shown(path)}: no messages on the pose topic {pose.topic}")
+        raise FormatError(f"{shown(path)}: no messages on the pose topic {shown(pose.topic)}")
     base = (base_frame or child or "base_link").lstrip("/")
     if mount is None:
         mount = tf.lookup(base, frame) if frame else None
         if mount is None:
-            raise FormatError(f"{shown(path)}: the laser's mounting is unknown (no /tf from {base} to"
-                              f" {frame or 'its frame'}): give --laser-mount X,Y,ANGLE")
-        report["mount"] = f"/tf ({base} to {frame})"
+            raise FormatError(f"{shown(path)}: the laser's mounting is unknown (no /tf from "
+                              f"{shown(base)} to {shown(frame or 'its frame')}): give --laser-mount "
+                              "X,Y,ANGLE")
+        report["mount"] = f"/tf ({shown(base)} to {shown(frame)})"
     else:
         report["mount"] = "given"
     table = pd.DataFrame(poses, columns=["t", "x", "y", "theta"]).drop_duplicates("t").sort_values("t")
+    _check_values(path, table, scans, mount, laser.topic, pose.topic)
     t = np.array([sc[0] for sc in scans])
     at = interpolate_poses(table.reset_index(drop=True), t, interpolation, f"{shown(path)}: poses")
     inside = ~np.isnan(at[:, 0])

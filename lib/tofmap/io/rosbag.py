@@ -23,8 +23,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, NotAFileError
+from ..validation import FormatError, InputError, NotAFileError, brief
 from . import bagmsgs as msgs
+from .baglimits import bag_files, bounded_decompression, check_chunks
 from .files import check_limit, existing, need, shown
 from .sonarlog import MOUNTING_COLUMNS, POSE_COLUMNS, RANGE_COLUMNS, SonarLog
 
@@ -50,8 +51,8 @@ class BagTopic:
     count: int
     kind: str
 
-    def __str__(self) -> str:
-        return f"{self.topic} ({self.msgtype}, {self.count} messages)"
+    def __str__(self) -> str:  # names read from the bag, escaped
+        return f"{shown(self.topic)} ({shown(self.msgtype)}, {self.count} messages)"
 
 
 def _bag_path(path) -> Path:
@@ -59,21 +60,24 @@ def _bag_path(path) -> Path:
     if not path.exists():
         raise FileNotFoundError(f"{shown(path)}: no such file or bag folder")
     if path.is_dir():
-        meta = path / "metadata.yaml"
-        if not meta.is_file():
+        if not (path / "metadata.yaml").is_file():
+            existing(path / "metadata.yaml")  # a FIFO or a folder of that name: say so
             raise NotAFileError(f"{shown(path)}: is a folder but not a ROS 2 bag (no metadata.yaml)")
-        existing(meta)
-        for f in path.iterdir():
-            if f.suffix in (".db3", ".mcap", ".zstd"):
-                existing(f, sized=False)
+        bag_files(path)  # every storage file regular, before rosbags opens one
         return path
     return existing(path, "bag", sized=False)
+
+
+def _bag_error(path, exc, what: str) -> FormatError:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return FormatError(f"{shown(path)}: {what} ({shown(brief(text)[1:-1])})")
 
 
 @contextmanager
 def open_bag(path):
     """An open `rosbags` AnyReader, its types completed from the standard ones; every
-    failure of the bag itself is a FormatError naming it.
+    failure of the bag itself is a FormatError naming it, and every decompression is
+    bounded (`baglimits`: ``--max-chunk-mb``, ``--max-file-mb``).
 
     See Also
     --------
@@ -86,24 +90,27 @@ def open_bag(path):
 
     path = _bag_path(path)
     default = get_typestore(Stores.LATEST)
-    try:
-        reader = AnyReader([path], default_typestore=default)
-        reader.open()
-    except Exception as exc:  # rosbags raises its own errors for unreadable bags
-        text = " ".join(str(exc).split()) or type(exc).__name__
-        raise FormatError(f"{shown(path)}: not a readable ROS bag ({shown(text)})") from None
-    try:
-        missing = {k: v for k, v in default.fielddefs.items() if k not in reader.typestore.fielddefs}
-        if missing:
-            reader.typestore.register(missing)
-        yield reader
-    except (ValueError, OSError, MemoryError):
-        raise
-    except Exception as exc:
-        text = " ".join(str(exc).split()) or type(exc).__name__
-        raise FormatError(f"{shown(path)}: a message could not be read ({shown(text)})") from None
-    finally:
-        reader.close()
+    with bounded_decompression(path):
+        try:
+            reader = AnyReader([path], default_typestore=default)
+            reader.open()
+        except (InputError, MemoryError):  # a limit, a file that is no regular file
+            raise
+        except Exception as exc:  # rosbags raises its own errors for unreadable bags
+            raise _bag_error(path, exc, "not a readable ROS bag") from None
+        try:
+            check_chunks(reader, path)
+            missing = {k: v for k, v in default.fielddefs.items()
+                       if k not in reader.typestore.fielddefs}
+            if missing:
+                reader.typestore.register(missing)
+            yield reader
+        except (InputError, MemoryError):
+            raise
+        except Exception as exc:  # a corrupt chunk ("Invalid data stream"), a bad message
+            raise _bag_error(path, exc, "a message could not be read") from None
+        finally:
+            reader.close()
 
 
 def bag_topics(reader) -> list[BagTopic]:
@@ -145,7 +152,7 @@ def choose(topics, kinds, named, what: str, option: str, path, many: bool = Fals
         named = [named] if isinstance(named, str) else list(named)
         missing = [n for n in named if n not in by_name]
         if missing:
-            raise FormatError(f"{shown(path)}: topic(s) {missing} not in the bag (it has "
+            raise FormatError(f"{shown(path)}: topic(s) {shown(missing)} not in the bag (it has "
                               f"{'; '.join(str(t) for t in topics) or 'no topics'})")
         return [by_name[n] for n in named]
     found = [t for t in topics if t.kind in kinds]
@@ -253,7 +260,9 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
                 max_ranges.append(float(msg.max_range))
                 fovs.append(float(msg.field_of_view))
             elif kind == "array":
-                rows.extend((t, i, float(r)) for i, r in enumerate(np.asarray(msg.ranges, float)))
+                values = np.asarray(msg.ranges, float)
+                check_limit("readings", len(rows) + len(values), path, "the bag's sonar readings")
+                rows.extend((t, i, float(r)) for i, r in enumerate(values))
             else:
                 clouds.append((t, msgs.frame_of(msg), msgs.cloud_xy(msg)))
             check_limit("readings", len(rows) + 16 * len(clouds), path, "the bag's sonar readings")
@@ -266,16 +275,17 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
     elif frames and all(tf.lookup(base, f) is not None for f in frames.values() if f):
         table = pd.DataFrame([(i, *tf.lookup(base, f)) for i, f in sorted(frames.items())],
                              columns=list(MOUNTING_COLUMNS))
-        report["mountings"] = f"/tf ({base} to each Range frame)"
+        report["mountings"] = f"/tf ({shown(base)} to each Range frame)"
     else:
         raise FormatError(f"{shown(path)}: the transducers' mountings are unknown: give --robot "
                           "(a preset), --mountings FILE or --mount ID=X,Y,ANGLE")
     if clouds:
         rows.extend(_cloud_ranges(clouds, table, tf, base, report))
     if not poses:
-        raise FormatError(f"{shown(path)}: no messages on the pose topic {pose.topic}")
+        raise FormatError(f"{shown(path)}: no messages on the pose topic {shown(pose.topic)}")
     if not rows:
-        raise FormatError(f"{shown(path)}: no sonar readings on {', '.join(t.topic for t in sonar)}")
+        raise FormatError(f"{shown(path)}: no sonar readings on "
+                          f"{shown(', '.join(t.topic for t in sonar))}")
     poses = pd.DataFrame(poses, columns=list(POSE_COLUMNS)).drop_duplicates("t").sort_values("t")
     ranges = pd.DataFrame(rows, columns=list(RANGE_COLUMNS))
     r = ranges["range"].to_numpy()
@@ -321,8 +331,8 @@ def _cloud_ranges(clouds, table, tf, base, report):
         rng = np.hypot(*(pts[:n] - m[:n]).T)
         rows.extend(zip([t] * n, ids[:n].tolist(), rng.tolist()))
     if unknown:
-        report["notes"].append(f"no /tf from {base} to {sorted(unknown)}: the cloud's points are "
-                               f"taken to be in {base}")
+        report["notes"].append(f"no /tf from {shown(base)} to {shown(sorted(unknown))}: the cloud's "
+                               f"points are taken to be in {shown(base)}")
     return rows
 
 
