@@ -24,6 +24,7 @@ from pathlib import Path
 from .. import __version__
 from . import bag, compare, laser, mapping
 from .common import EXIT_ERROR, EXIT_OK, FORMATTER, UsageError, limits_of
+from .common import clip, guard  # hooks: bounded error lines; signals, stdout, failed imports
 
 
 class _Parser(argparse.ArgumentParser):
@@ -88,7 +89,7 @@ def _one_line(exc) -> str:
     else:
         text = str(exc) or type(exc).__name__
     # one line, whatever the library's message held; bytes from files printed escaped
-    return shown(" ".join(text.split()))
+    return clip(shown(" ".join(text.split())))
 
 
 def _warning_lines(caught) -> list[str]:
@@ -136,6 +137,9 @@ def main(argv=None) -> int:
     for line in _warning_lines(caught):
         print(line, file=sys.stderr)
     return status
+
+
+main = guard(main)  # hook: tofmap.cli.common.guard
 
 
 __all__ = ["main", "build_parser"]

@@ -3,8 +3,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..validation import brief
 from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_repeat_options,
-                     naming, note)
+                     input_files, naming, note)
 
 HELP = """\
 Convert a ROS 1 or ROS 2 bag's sonar and pose topics into the documented sonar log, for
@@ -49,7 +50,7 @@ def add_parser(sub) -> None:
                    "odometry's child frame, or base_link)")
     add_repeat_options(b, "drop them even when the driver does not seem to republish",
                        "keep values the driver republishes unchanged")
-    add_limit_options(b)
+    add_limit_options(b, bags=True)
     b.set_defaults(run=run)
 
 
@@ -67,7 +68,8 @@ def parse_mounts(specs, angle_unit: str):
             x, y, a = (float(v) for v in rest.split(","))
             rows.append((int(ident), x, y, np.radians(a) if angle_unit == "deg" else a))
         except ValueError:
-            raise UsageError(f"--mount: expected ID=X,Y,ANGLE (m, m, {angle_unit}), got {spec!r}") from None
+            raise UsageError(f"--mount: expected ID=X,Y,ANGLE (m, m, {angle_unit}), got "
+                             f"{brief(spec)}") from None
     return check_mountings(pd.DataFrame(rows, columns=["sensor_id", "x", "y", "angle"]), "--mount")
 
 
@@ -80,16 +82,20 @@ def _range_topics(specs):
         except ValueError:
             topic = ""
         if not sep or not topic:
-            raise UsageError(f"--range: expected TOPIC=ID (an integer id), got {spec!r}")
+            raise UsageError(f"--range: expected TOPIC=ID (an integer id), got {brief(spec)}")
     return topics or None
 
 
 def list_topics(path) -> None:
+    """Print every topic of the bag, its type, message count and kind; names read from the
+    bag are printed escaped, and every error names the bag."""
+    from ..io.files import shown
     from ..io.rosbag import bag_topics, open_bag
 
-    with open_bag(path) as reader:
-        for t in bag_topics(reader):
-            print(f"{t.topic:<32} {t.msgtype:<40} {t.count:>8}  {t.kind}")
+    with naming(path), open_bag(path) as reader:
+        topics = bag_topics(reader)
+    for t in topics:
+        print(f"{shown(t.topic):<32} {shown(t.msgtype):<40} {t.count:>8}  {t.kind}")
 
 
 def run(args) -> int:
@@ -102,7 +108,8 @@ def run(args) -> int:
     if not args.out:
         raise UsageError("--out: name the log manifest to write (LOG.yaml), or give --list")
     out = Path(args.out)
-    plan = sonarlog.log_outputs(out, inputs=[args.bag]).check()  # before reading the bag
+    inputs = input_files(args.bag, args.mountings)
+    plan = sonarlog.log_outputs(out, inputs=inputs).check()  # before reading the bag
     given = [g for g in ("robot", "mountings", "mount") if getattr(args, g)]
     if len(given) > 1 and "robot" not in given:
         raise UsageError("--mountings and --mount: give one of them")
@@ -122,20 +129,20 @@ def run(args) -> int:
     for text in report["notes"]:
         note(text)
     if report["negative"]:
-        note(f"{args.bag}: dropped {report['negative']} negative ranges (invalid readings)")
+        note(f"{shown(args.bag)}: dropped {report['negative']} negative ranges (invalid readings)")
     share, drop = report["repeat_share"], log.options["drop_repeats"]
     if drop:
         why = f"the {preset.name} driver republishes stale values" if preset and keep is None \
             else "--drop-repeats" if keep is False else "the driver seems to republish stale values"
-        note(f"{args.bag}: {share:.0%} of the readings repeat their transducer's previous value "
+        note(f"{shown(args.bag)}: {share:.0%} of the readings repeat their transducer's previous value "
              f"({why}): the log says drop_repeats: true (--keep-repeats keeps them)")
     elif share > rosbag.REPEAT_SHARE:
-        note(f"{args.bag}: {share:.0%} of the readings repeat their transducer's previous value; "
+        note(f"{shown(args.bag)}: {share:.0%} of the readings repeat their transducer's previous value; "
              "kept (--keep-repeats)")
     plan.check()
-    sonarlog.write_log(out, log.poses, log.mountings, log.ranges, log.max_range, inputs=[args.bag],
+    sonarlog.write_log(out, log.poses, log.mountings, log.ranges, log.max_range, inputs=inputs,
                        **log.options)
     no_echo = "" if log.max_range is None else f", no echo at >= {log.max_range:g} m"
-    print(f"{len(log.ranges)} readings of {log.ranges['sensor_id'].nunique()} transducers "
-          f"({report['mountings']}{no_echo}), {len(log.poses)} poses -> {out}")
+    print(shown(f"{len(log.ranges)} readings of {log.ranges['sensor_id'].nunique()} transducers "
+                f"({report['mountings']}{no_echo}), {len(log.poses)} poses -> {out}"))
     return EXIT_OK

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, naming, note
+from ..validation import brief
+from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, input_files, naming, note
 
 HELP = """\
 Turn a bag's sensor_msgs/LaserScan messages, the robot's poses and the laser's mounting
@@ -28,7 +29,7 @@ def add_parser(sub) -> None:
     b.add_argument("--laser-mount", metavar="X,Y,ANGLE",
                    help="the laser's mounting in the robot frame (m, m, rad), if /tf lacks it")
     b.add_argument("--base-frame", metavar="FRAME", help="the robot's frame in /tf")
-    add_limit_options(b)
+    add_limit_options(b, bags=True)
     b.set_defaults(run=run)
 
 
@@ -36,9 +37,11 @@ def run(args) -> int:
     import numpy as np
 
     from ..io import laserscan
+    from ..io.files import shown
 
     out = Path(args.out)
-    plan = laserscan.reference_outputs(out, inputs=[args.bag]).check()  # before reading the bag
+    inputs = input_files(args.bag)
+    plan = laserscan.reference_outputs(out, inputs=inputs).check()  # before reading the bag
     mount = None
     if args.laser_mount:
         try:
@@ -46,16 +49,18 @@ def run(args) -> int:
         except ValueError:
             mount = ()
         if len(mount) != 3 or not np.isfinite(mount).all():
-            raise UsageError(f"--laser-mount: expected X,Y,ANGLE (m, m, rad), got {args.laser_mount!r}")
+            raise UsageError(f"--laser-mount: expected X,Y,ANGLE (m, m, rad), got "
+                             f"{brief(args.laser_mount)}")
         if abs(mount[2]) > 2 * np.pi or max(abs(mount[0]), abs(mount[1])) > 2.0:
-            raise UsageError(f"--laser-mount: {args.laser_mount!r} is not in metres and radians")
+            raise UsageError(f"--laser-mount: {brief(args.laser_mount)} is not in metres and radians")
     with naming(args.bag):
         points, view, report = laserscan.read_laser_bag(args.bag, args.scan, args.odom, mount,
                                                         args.base_frame)
     if report["dropped_scans"]:
-        note(f"{args.bag}: {report['dropped_scans']} scans outside the pose times were dropped")
+        note(f"{shown(args.bag)}: {report['dropped_scans']} scans outside the pose times were "
+             "dropped")
     plan.check()
-    laserscan.write_reference(out, points, view, inputs=[args.bag])
-    print(f"{len(points)} laser points from {report['scans']} scans (mounting: {report['mount']}) "
-          f"-> {out}, view -> {laserscan.view_path(out)}")
+    laserscan.write_reference(out, points, view, inputs=inputs)
+    print(shown(f"{len(points)} laser points from {report['scans']} scans (mounting: "
+                f"{report['mount']}) -> {out}, view -> {laserscan.view_path(out)}"))
     return EXIT_OK
