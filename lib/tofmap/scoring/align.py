@@ -105,13 +105,20 @@ def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
     A, B = np.asarray(A, float), np.asarray(B, float)
     w = np.ones(len(A)) if weights is None else np.asarray(weights, float)
     w = w / w.sum()
+    # products of coordinates beyond 2^500 overflow (a map near 1e154 got a NaN rotation),
+    # below 2^-400 they underflow: then fit at a power-of-two scale, which is exact
+    top = max(float(np.abs(A).max(initial=0.0)), float(np.abs(B).max(initial=0.0)))
+    k = int(np.frexp(top)[1]) if top >= 2.0**500 or 0 < top < 2.0**-400 else 0
+    if k:
+        A, B = np.ldexp(A, -k), np.ldexp(B, -k)
     ca, cb = w @ A, w @ B
     H = (A - ca).T @ ((B - cb) * w[:, None])
     U, _, Vt = np.linalg.svd(H)
     D = np.eye(A.shape[1])
     D[-1, -1] = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
     R = Vt.T @ D @ U.T
-    return R, cb - R @ ca
+    t = cb - R @ ca
+    return R, (np.ldexp(t, k) if k else t)
 
 
 #: The default inlier distance of `icp`, in sample spacings of the coarser map.
@@ -427,7 +434,13 @@ def align_maps(P, Q, trim: float = TRIM, names: tuple[str, str] = ("P", "Q"), **
     moved = a.apply(P)
     after, _ = _trimmed_symmetric(moved, Q, trim)
     accepted = after < before
-    displacement = float(np.sqrt(np.mean(np.sum((moved - P) ** 2, axis=1))))
+    step = moved - P
+    top = float(np.abs(step).max(initial=0.0))
+    if top >= 2.0**500:  # squares would overflow: the RMS at a power-of-two scale, exactly
+        k = int(np.frexp(top)[1])
+        displacement = float(np.ldexp(np.sqrt(np.mean(np.sum(np.ldexp(step, -k) ** 2, axis=1))), k))
+    else:
+        displacement = float(np.sqrt(np.mean(np.sum(step ** 2, axis=1))))
     notes = []
     if a.fitness < LOW_FITNESS:
         notes.append(f"{names[0]} aligned to {names[1]}: low fitness {a.fitness:.2f} (share of points"
