@@ -86,6 +86,19 @@ def brief(value) -> str:
     return text if len(text) <= 200 else text[:197] + "..."
 
 
+def clip(text: str, limit: int = 300) -> str:
+    """`text` cut to `limit` characters, saying how long it was: for the text of another
+    library's exception inside one of our messages.
+
+    Examples
+    --------
+    >>> clip("x" * 30, 10)
+    'xxxxxxxxxx ... (30 characters)'
+    """
+    text = str(text)
+    return text if len(text) <= limit else f"{text[:limit]} ... ({len(text):,} characters)"
+
+
 def exact_float64(arr: np.ndarray, name: str) -> None:
     """ValueError when some value of an integer or extended-precision array has no exact
     float64: integers beyond 2^53 (2^53 + 1 is no float64) and long doubles would be
@@ -335,5 +348,5 @@ def sonar_metres(values, name: str, hint: str = "") -> np.ndarray:
 
 __all__ = ["InputError", "FormatError", "NotAFileError", "LimitError", "UnitError", "OutputError",
            "MissingExtraError", "InputWarning", "as_points", "as_point_pair", "positive", "flag",
-           "whole_number", "integer_ids", "real_array", "flags", "brief", "exact_float64",
+           "whole_number", "integer_ids", "real_array", "flags", "brief", "clip", "exact_float64",
            "radians", "sonar_metres", "TWO_PI", "SONAR_MEDIAN_LIMIT"]

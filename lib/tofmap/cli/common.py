@@ -11,6 +11,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..validation import InputWarning, OutputError, brief
+from ..validation import clip as _clip
 
 EXIT_OK, EXIT_ERROR = 0, 2
 FORMATTER = argparse.RawDescriptionHelpFormatter
@@ -240,14 +241,14 @@ class _Stdout:
 
 
 def clip(text: str, limit: int = MESSAGE_LIMIT) -> str:
-    """`text` cut to `limit` characters, saying how long it was.
+    """An error line cut to `limit` characters (`tofmap.validation.clip`).
 
     Examples
     --------
-    >>> clip("x" * 30, 10)
-    'xxxxxxxxxx ... (30 characters)'
+    >>> len(clip("x" * 10**6)) < 2100
+    True
     """
-    return text if len(text) <= limit else f"{text[:limit]} ... ({len(text):,} characters)"
+    return _clip(text, limit)
 
 
 def _startup_error(exc) -> str:
@@ -255,8 +256,8 @@ def _startup_error(exc) -> str:
         return "out of memory (is the memory of this process limited, e.g. by ulimit -v?)"
     what = getattr(exc, "name", None) or "a library"
     first = " ".join(str(exc).split())
-    return clip(f"cannot load {what} ({first}); is the memory of this process limited, e.g. by "
-                "ulimit -v?", 400)
+    return f"cannot load {what} ({_clip(first, 200)}); is the memory of this process limited, " \
+        "e.g. by ulimit -v?"
 
 
 def guard(main):

@@ -157,11 +157,13 @@ def bounded_decompression(bag):
         return _inflate(lz4.frame.LZ4FrameDecompressor, data, *limited("an lz4 chunk"))
 
     def mcap_chunk(make, what):
-        def run(data, size):
+        def run(data, size):  # an MCAP chunk declares its size: no more is decompressed
             limit, too_big = limited(what)
             if size > limit:
                 raise too_big()
-            return _inflate(make, data, limit, too_big)
+            return _inflate(make, data, size, lambda: FormatError(
+                f"{shown(bag)}: {what} inflates past the {size:,} bytes it declares: corrupt or "
+                "crafted"))
         return run
 
     saved = (dict(reader1.decompressors), reader2.zstd, dict(storage_mcap.DECOMPRESSORS))

@@ -86,7 +86,7 @@ def limits(**values):
         raise ValueError(f"limits: unknown limit(s) {unknown}; use {sorted(old)}")
     for name, value in values.items():
         if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            raise ValueError(f"limits: {name} must be a positive integer, got {value!r}")
+            raise ValueError(f"limits: {name} must be a whole number from 1 up, got {value!r}")
     try:
         for name, value in values.items():
             setattr(LIMITS, name, value)

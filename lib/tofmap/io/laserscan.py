@@ -195,11 +195,13 @@ def _check_values(path, poses, scans, mount, laser_topic, pose_topic) -> None:
     here, naming it, not later as points at infinity of the reference about to be written."""
     bad = ~np.isfinite(poses[["t", "x", "y", "theta"]].to_numpy(float)).all(axis=1)
     if bad.any():
+        first = poses["t"].iloc[int(np.argmax(bad))]
         raise FormatError(f"{shown(path)}: the pose topic {shown(pose_topic)} holds NaN or infinite "
-                          f"values ({int(bad.sum())} poses; first at t = {poses['t'].iloc[int(np.argmax(bad))]})")
+                          f"values ({int(bad.sum())} pose(s); first at t = {first})")
     if not np.isfinite(np.asarray(mount, dtype=float)).all():
-        raise FormatError(f"{shown(path)}: the laser's mounting {tuple(mount)} (from /tf) holds NaN "
-                          "or infinite values")
+        shown_mount = ", ".join(f"{float(v):g}" for v in mount)
+        raise FormatError(f"{shown(path)}: the laser's mounting ({shown_mount}) holds NaN or infinite "
+                          "values")
     for t, angle_min, step, range_min, range_max, ranges in scans:
         if not (np.isfinite(t) and np.isfinite(angle_min) and np.isfinite(step)):
             raise FormatError(f"{shown(path)}: a scan on {shown(laser_topic)} (t = {t}) has a NaN or "

@@ -29,7 +29,7 @@ from tokenize import TokenError
 
 import numpy as np
 
-from ..validation import FormatError, as_points
+from ..validation import FormatError, as_points, clip
 from .files import OutputPlan, atomic_path, check_limit, existing, shown
 from .ply import read_ply, write_ply
 from .rosmap import map_outputs as _ros_outputs, read_ros_map, write_ros_map
@@ -198,7 +198,7 @@ def _npy_header(path):
         except (ValueError, OSError, EOFError, SyntaxError, TypeError, TokenError, RecursionError,
                 MemoryError) as exc:  # numpy parses the header as a Python literal
             text = " ".join(str(exc).split()) or type(exc).__name__
-            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(text[:200])})") from None
+            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(clip(text))})") from None
         offset = fh.tell()
     if dtype.hasobject or not (np.issubdtype(dtype, np.number) or dtype == bool):
         raise FormatError(f"{shown(path)}: the .npy array holds {dtype}, not numbers")

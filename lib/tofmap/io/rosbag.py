@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, InputError, NotAFileError, brief
+from ..validation import FormatError, InputError, NotAFileError, clip
 from . import bagmsgs as msgs
 from .baglimits import bag_files, bounded_decompression, check_chunks
 from .files import check_limit, existing, need, shown
@@ -70,7 +70,7 @@ def _bag_path(path) -> Path:
 
 def _bag_error(path, exc, what: str) -> FormatError:
     text = " ".join(str(exc).split()) or type(exc).__name__
-    return FormatError(f"{shown(path)}: {what} ({shown(brief(text)[1:-1])})")
+    return FormatError(f"{shown(path)}: {what} ({shown(clip(text))})")
 
 
 @contextmanager

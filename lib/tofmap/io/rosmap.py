@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..grid import pixel_index
-from ..validation import (FormatError, LimitError, OutputError, as_points, brief, flag,
+from ..validation import (FormatError, LimitError, OutputError, as_points, brief, clip, flag,
                           positive)
 from .files import OutputPlan, check_limit, existing, need, read_bytes, shown
 from .yamlsafe import read_yaml
@@ -142,7 +142,7 @@ def _read_image(path) -> tuple[np.ndarray, int]:
         raise
     except Exception as exc:  # noqa: BLE001 - a decoder of a crafted file may raise anything
         text = " ".join(str(exc).split()) or type(exc).__name__
-        raise FormatError(f"{shown(path)}: not a readable image ({shown(brief(text)[1:-1])})") from None
+        raise FormatError(f"{shown(path)}: not a readable image ({shown(clip(text))})") from None
     finally:
         Image.MAX_IMAGE_PIXELS = old
     if arr.dtype == np.uint8:

@@ -23,7 +23,7 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, exact_float64, as_points, brief
+from ..validation import FormatError, as_points, brief, clip, exact_float64
 from .files import LIMITS, check_limit, existing, shown
 from .lines import MAX_COLUMNS, content, first_content, line_count
 
@@ -89,7 +89,7 @@ def _explain(path, sep: str, header: bool, columns_hint=None, fallback: str = ""
             if not is_number(token):
                 what = "an empty cell" if token == "" else f"the non-numeric value {brief(token)}"
                 return FormatError(f"{shown(path)}: line {no}, column {col} holds {what}")
-    return FormatError(f"{shown(path)}: cannot parse the table ({shown(brief(fallback))})")
+    return FormatError(f"{shown(path)}: cannot parse the table ({shown(clip(fallback))})")
 
 
 def _data_line(path, header: bool, row: int) -> int:
@@ -294,7 +294,7 @@ def read_table(path, what: str = "table") -> pd.DataFrame:
             raise FormatError(f"{shown(path)}: line {line} has {saw} columns, expected {n} like "
                               "the header") from None
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise FormatError(f"{shown(path)}: cannot parse the {what} ({shown(brief(first))})") from None
+        raise FormatError(f"{shown(path)}: cannot parse the {what} ({shown(clip(first))})") from None
     check_limit("readings", len(df), path, f"the {what}'s rows")
     if len(df.columns) != len(names):  # the careful reading and pandas' disagree: say where
         _ragged_rows(path, len(names))

@@ -11,18 +11,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .files import need, read_text_file, shown
+from ..validation import FormatError, clip
+from .files import existing, need, read_text_file, shown
 
 
-#: Values a YAML document may expand to through its aliases (``*name``): a 576-byte file
-#: can alias 1e8 strings (a "billion laughs"), which cost gigabytes once walked or printed.
-#: A manifest or a map's YAML holds a few dozen values and needs no alias at all.
+#: Values that the aliases (``*name``) of a YAML document may add to it once expanded: a
+#: 576-byte file can alias 1e8 strings (a "billion laughs"), which cost gigabytes once
+#: walked or printed. A manifest or a map's YAML holds a few dozen values and needs no alias.
 YAML_VALUES = 100_000
+#: Largest YAML file read, bytes: 4 MiB. A manifest or a map's YAML is under a kilobyte, a
+#: ROS 2 bag's metadata.yaml tens of kilobytes; YAML parses at about a megabyte a second.
+YAML_BYTES = 4 * 1024**2
 
 
-def _yaml_expansion(node, bound: int):
-    """The values `node` stands for once every alias is expanded, counted on the composed
-    graph (each node once, by identity) without expanding it; stops past `bound`. None for a
+def _yaml_expansion(node):
+    """(values `node` stands for once every alias is expanded, distinct nodes), counted on
+    the composed graph, each node once (by identity), without expanding anything; None for a
     document that refers to itself (``&a [*a]``), which has no finite expansion."""
     sizes, busy, stack = {}, set(), [(node, False)]
     while stack:
@@ -35,7 +39,7 @@ def _yaml_expansion(node, bound: int):
             for child in children:
                 for c in (child if isinstance(child, tuple) else (child,)):
                     total += sizes[id(c)]
-            sizes[key] = min(total, bound + 1)
+            sizes[key] = total  # (an exact integer, however large)
             continue
         if key in sizes:
             continue
@@ -50,14 +54,14 @@ def _yaml_expansion(node, bound: int):
                         if id(c) in busy:
                             return None
                         stack.append((c, False))
-    return sizes[id(node)]
+    return sizes[id(node)], len(sizes)
 
 
 def load_yaml(text: str, path, what: str = "YAML file"):
     """The value of a YAML document, read safely (`yaml.SafeLoader`: no Python objects), its
-    aliases counted on the composed graph before anything is built from it: a document that
-    would expand past `YAML_VALUES` values, or refers to itself, is a FormatError naming
-    `path`.
+    aliases counted on the composed graph before anything is built from it: a document whose
+    aliases would add more than `YAML_VALUES` values, or that refers to itself, is a
+    FormatError naming `path`.
 
     Examples
     --------
@@ -69,42 +73,52 @@ def load_yaml(text: str, path, what: str = "YAML file"):
     >>> load_yaml(bomb, "bomb.yaml")
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: bomb.yaml: its aliases expand to more than 100,000 values ...
+    tofmap.validation.FormatError: bomb.yaml: its aliases expand it by 123,456,770 values, more than 100,000 ...
     """
-    from ..validation import FormatError
-
     yaml = need("yaml", path)
-    loader = yaml.SafeLoader(text)
+    # libyaml's parser when PyYAML has it (five times faster), with the same safe constructor
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)(text)
     try:
         node = loader.get_single_node()
         if node is None:
             return None
-        size = _yaml_expansion(node, YAML_VALUES)
-        if size is None:
+        counts = _yaml_expansion(node)
+        if counts is None:
             raise FormatError(f"{shown(path)}: not a readable {what} (an alias refers to the value "
                               "that holds it)")
-        if size > YAML_VALUES:
-            raise FormatError(f"{shown(path)}: its aliases expand to more than {YAML_VALUES:,} "
-                              f"values (a YAML bomb?); not read")
+        added = counts[0] - counts[1]
+        if added > YAML_VALUES:
+            shown_added = f"{added:,}" if added < 10**15 else f"about 1e{len(str(added)) - 1}"
+            raise FormatError(f"{shown(path)}: its aliases expand it by {shown_added} values, more "
+                              f"than {YAML_VALUES:,} (a YAML bomb?); not read")
         return loader.construct_document(node)
     except (yaml.YAMLError, RecursionError, ValueError, TypeError, OverflowError) as exc:
         if isinstance(exc, FormatError):
             raise
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        from ..validation import brief
-
-        raise FormatError(f"{shown(path)}: not a readable {what} ({shown(brief(first)[1:-1])})") from None
+        raise FormatError(f"{shown(path)}: not a readable {what} ({shown(clip(first))})") from None
     finally:
         loader.dispose()
 
 
 def read_yaml(path, what: str = "YAML file") -> dict:
     """A YAML file that must hold a mapping, read safely (`load_yaml`: no Python objects, no
-    alias bombs); errors name the file."""
-    from ..validation import FormatError
+    alias bombs, at most `YAML_BYTES`); errors name the file.
 
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "m.yaml").write_text("image: m.pgm\\nresolution: 0.05\\n")
+    ...     read_yaml(Path(tmp) / "m.yaml")
+    {'image': 'm.pgm', 'resolution': 0.05}
+    """
     path = Path(path)
     need("yaml", path)
+    size = existing(path).stat().st_size
+    if size > YAML_BYTES:
+        raise FormatError(f"{shown(path)}: {size / 1e6:.1f} MB, more than the {YAML_BYTES / 1e6:.1f} "
+                          f"MB a {what} may hold; not read")
     meta = load_yaml(read_text_file(path), path, what)
     if meta is None:
         raise FormatError(f"{shown(path)}: the file is empty")
@@ -114,4 +128,4 @@ def read_yaml(path, what: str = "YAML file") -> dict:
     return meta
 
 
-__all__ = ["YAML_VALUES", "load_yaml", "read_yaml"]
+__all__ = ["YAML_VALUES", "YAML_BYTES", "load_yaml", "read_yaml"]

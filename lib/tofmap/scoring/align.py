@@ -121,6 +121,16 @@ def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
     return R, (np.ldexp(t, k) if k else t)
 
 
+def _rms(rows) -> float:
+    """Root mean square of the rows' lengths; beyond 2^500 their squares would overflow, so
+    there it is taken at a power-of-two scale (exact), else as it always was."""
+    top = float(np.abs(rows).max(initial=0.0))
+    if top < 2.0**500:
+        return float(np.sqrt(np.mean(np.sum(rows ** 2, axis=1))))
+    k = int(np.frexp(top)[1])
+    return float(np.ldexp(np.sqrt(np.mean(np.sum(np.ldexp(rows, -k) ** 2, axis=1))), k))
+
+
 #: The default inlier distance of `icp`, in sample spacings of the coarser map.
 INLIER_SPACINGS = 3
 SPACING_SAMPLE = 100_000  # points `sample_spacing` queries at most: a median needs no more
@@ -246,7 +256,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
 
     dist = neighbours.query(tree, P @ R.T + t)[0]
     inliers = dist <= inlier_distance
-    rmse = float(np.sqrt(np.mean(dist[inliers] ** 2))) if inliers.any() else float("nan")
+    rmse = _rms(dist[inliers][:, None]) if inliers.any() else float("nan")
     return Alignment(R, t, iterations, converged, float(inliers.mean()), rmse, inlier_distance)
 
 
@@ -434,13 +444,7 @@ def align_maps(P, Q, trim: float = TRIM, names: tuple[str, str] = ("P", "Q"), **
     moved = a.apply(P)
     after, _ = _trimmed_symmetric(moved, Q, trim)
     accepted = after < before
-    step = moved - P
-    top = float(np.abs(step).max(initial=0.0))
-    if top >= 2.0**500:  # squares would overflow: the RMS at a power-of-two scale, exactly
-        k = int(np.frexp(top)[1])
-        displacement = float(np.ldexp(np.sqrt(np.mean(np.sum(np.ldexp(step, -k) ** 2, axis=1))), k))
-    else:
-        displacement = float(np.sqrt(np.mean(np.sum(step ** 2, axis=1))))
+    displacement = _rms(moved - P)
     notes = []
     if a.fitness < LOW_FITNESS:
         notes.append(f"{names[0]} aligned to {names[1]}: low fitness {a.fitness:.2f} (share of points"
