@@ -206,7 +206,7 @@ def _check_values(path, poses, scans, mount, laser_topic, pose_topic) -> None:
         if not (np.isfinite(t) and np.isfinite(angle_min) and np.isfinite(step)):
             raise FormatError(f"{shown(path)}: a scan on {shown(laser_topic)} (t = {t}) has a NaN or "
                               f"infinite angle_min or angle_increment ({angle_min}, {step})")
-        if step == 0 and len(ranges) > 1:
+        if step == 0:  # its beams have no directions, its view no width (--crop refuses it)
             raise FormatError(f"{shown(path)}: a scan on {shown(laser_topic)} (t = {t}) has "
                               f"angle_increment 0 for its {len(ranges)} beams: no laser scan")
 
