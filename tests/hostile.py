@@ -99,6 +99,24 @@ def check_cli(cases, name, folder, monkeypatch, capsys):
     assert snapshot(folder) == before
 
 
+def two_runs(cases, after=None):
+    """The two tests of every case of `cases`, through the API (`check_api`) and the command
+    line (`check_cli`), as test functions for a module to bind to its test names; `after`
+    (the case's folder) checks more once each has run."""
+    @pytest.mark.parametrize("name", cases.params())
+    def api(name, folder, monkeypatch):
+        check_api(cases, name, folder, monkeypatch)
+        if after:
+            after(folder)
+
+    @pytest.mark.parametrize("name", cases.params())
+    def command(name, folder, monkeypatch, capsys):
+        check_cli(cases, name, folder, monkeypatch, capsys)
+        if after:
+            after(folder)
+    return api, command
+
+
 # -- files the cases share -------------------------------------------------------------
 def good_map(folder, name="b.csv"):
     (folder / name).write_text("x,y\n0,0\n1,1\n")

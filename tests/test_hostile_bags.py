@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("rosbags")
 import hostile_bags as hb  # noqa: E402
-from hostile import Cases, check_api, check_cli, folder  # noqa: E402,F401
+from hostile import Cases, folder, two_runs  # noqa: E402,F401
 from tofmap import cli, io  # noqa: E402
 from tofmap.io import laserscan, rosbag  # noqa: E402
 from tofmap.validation import FormatError, LimitError, NotAFileError  # noqa: E402
@@ -156,17 +156,13 @@ def scans_with_angle_increment_0(folder, mp):
             ["bag2laser", "inc0.bag", "--out", "ref.csv"])
 
 
-# -- the two runs of every case ------------------------------------------------------------
-@pytest.mark.parametrize("name", CASES.params())
-def test_api_raises_one_line_naming_the_bag_and_keeps_every_file(name, folder, monkeypatch):
-    check_api(CASES, name, folder, monkeypatch)
+# -- the two runs of every case (and no decompressed data left in the temporary folder) ------
+def no_temporary_data(folder):
     assert not (folder / "tmp").exists() or not list((folder / "tmp").iterdir())
 
 
-@pytest.mark.parametrize("name", CASES.params())
-def test_cli_exits_2_with_one_line_and_keeps_every_file(name, folder, monkeypatch, capsys):
-    check_cli(CASES, name, folder, monkeypatch, capsys)
-    assert not (folder / "tmp").exists() or not list((folder / "tmp").iterdir())
+(test_api_raises_one_line_naming_the_bag_and_keeps_every_file,
+ test_cli_exits_2_with_one_line_and_keeps_every_file) = two_runs(CASES, no_temporary_data)
 
 
 # -- what must succeed, exactly ----------------------------------------------------------------

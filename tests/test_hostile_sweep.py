@@ -12,8 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hostile import (READINGS, Cases, check_api, check_cli, folder, good_map, npy_with_header,  # noqa: F401
-                     small_log)
+from hostile import READINGS, Cases, folder, good_map, small_log, two_runs  # noqa: F401
 from tofmap import cli, io, metrics
 from tofmap.io import laserscan, robots, sonarlog
 from tofmap.readings import Readings
@@ -280,14 +279,8 @@ def log_written_over_the_metadata_of_the_bag(folder, mp):
 
 
 # -- the two runs of every case ------------------------------------------------------------
-@pytest.mark.parametrize("name", CASES.params())
-def test_api_raises_one_line_naming_the_file_and_keeps_every_file(name, folder, monkeypatch):
-    check_api(CASES, name, folder, monkeypatch)
-
-
-@pytest.mark.parametrize("name", CASES.params())
-def test_cli_exits_2_with_one_line_and_keeps_every_file(name, folder, monkeypatch, capsys):
-    check_cli(CASES, name, folder, monkeypatch, capsys)
+(test_api_raises_one_line_naming_the_file_and_keeps_every_file,
+ test_cli_exits_2_with_one_line_and_keeps_every_file) = two_runs(CASES)
 
 
 # -- what must succeed, exactly ----------------------------------------------------------------
