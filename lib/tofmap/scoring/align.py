@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import neighbours
+from . import scaling
 from ..validation import as_point_pair, positive
 
 
@@ -102,33 +103,16 @@ def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
     >>> (R.round(6) + 0.0).tolist(), (t.round(6) + 0.0).tolist()
     ([[0.0, -1.0], [1.0, 0.0]], [1.0, 2.0])
     """
-    A, B = np.asarray(A, float), np.asarray(B, float)
+    A, B, k = scaling.scaled(A, B)  # 2^-k A, 2^-k B: products of 1e154 overflow (exact)
     w = np.ones(len(A)) if weights is None else np.asarray(weights, float)
     w = w / w.sum()
-    # products of coordinates beyond 2^500 overflow (a map near 1e154 got a NaN rotation),
-    # below 2^-400 they underflow: then fit at a power-of-two scale, which is exact
-    top = max(float(np.abs(A).max(initial=0.0)), float(np.abs(B).max(initial=0.0)))
-    k = int(np.frexp(top)[1]) if top >= 2.0**500 or 0 < top < 2.0**-400 else 0
-    if k:
-        A, B = np.ldexp(A, -k), np.ldexp(B, -k)
     ca, cb = w @ A, w @ B
     H = (A - ca).T @ ((B - cb) * w[:, None])
     U, _, Vt = np.linalg.svd(H)
     D = np.eye(A.shape[1])
     D[-1, -1] = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
     R = Vt.T @ D @ U.T
-    t = cb - R @ ca
-    return R, (np.ldexp(t, k) if k else t)
-
-
-def _rms(rows) -> float:
-    """Root mean square of the rows' lengths; beyond 2^500 their squares would overflow, so
-    there it is taken at a power-of-two scale (exact), else as it always was."""
-    top = float(np.abs(rows).max(initial=0.0))
-    if top < 2.0**500:
-        return float(np.sqrt(np.mean(np.sum(rows ** 2, axis=1))))
-    k = int(np.frexp(top)[1])
-    return float(np.ldexp(np.sqrt(np.mean(np.sum(np.ldexp(rows, -k) ** 2, axis=1))), k))
+    return R, np.ldexp(cb - R @ ca, k)
 
 
 #: The default inlier distance of `icp`, in sample spacings of the coarser map.
@@ -256,7 +240,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
 
     dist = neighbours.query(tree, P @ R.T + t)[0]
     inliers = dist <= inlier_distance
-    rmse = _rms(dist[inliers][:, None]) if inliers.any() else float("nan")
+    rmse = scaling.rms(dist[inliers][:, None]) if inliers.any() else float("nan")
     return Alignment(R, t, iterations, converged, float(inliers.mean()), rmse, inlier_distance)
 
 
@@ -444,7 +428,7 @@ def align_maps(P, Q, trim: float = TRIM, names: tuple[str, str] = ("P", "Q"), **
     moved = a.apply(P)
     after, _ = _trimmed_symmetric(moved, Q, trim)
     accepted = after < before
-    displacement = _rms(moved - P)
+    displacement = scaling.rms(moved - P)
     notes = []
     if a.fitness < LOW_FITNESS:
         notes.append(f"{names[0]} aligned to {names[1]}: low fitness {a.fitness:.2f} (share of points"
