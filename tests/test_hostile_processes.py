@@ -97,6 +97,7 @@ res += [
     run(["bag2log", "run.bag", *hb.MOUNTS, "--out", "log.yaml"], (pd.DataFrame, "to_csv"), Q, 2),
     run(["compare", "b.csv", "m.csv", "--plot", "p.png"], (plots, "save_figure"), Q),
     run(["bag2log", "zf", *hb.MOUNTS, "--out", "z.yaml"], (baglimits._BoundedFile, "read"), T, 2),
+    run(["compare", "b.csv", "b.csv"], (cli, "build_parser"), T),  # before the command's own handling
 ]
 print(json.dumps(res))
 '''
@@ -110,7 +111,8 @@ def test_stop_signals_leave_every_file_and_no_temporary_behind(tmp_path):
     plot, *stopped = json.loads(out.stdout.splitlines()[-1])
     assert plot["status"] == 0 and plot["err"] == "", plot
     expected = [signal.SIGTERM, signal.SIGHUP, signal.SIGHUP, signal.SIGQUIT, signal.SIGQUIT,
-                signal.SIGTERM]
+                signal.SIGTERM, signal.SIGTERM]
+    assert len(stopped) == len(expected)
     for run, sig in zip(stopped, expected):
         assert run["status"] == 128 + sig and run["err"] == "tofmap: interrupted\n", run
         assert run["temps"] == [] and run["tmpdir"] == [], run  # no .NAME.XXXX.tmp, no ROS 2 data

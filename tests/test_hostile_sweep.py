@@ -16,7 +16,7 @@ from hostile import READINGS, Cases, folder, good_map, small_log, two_runs  # no
 from tofmap import cli, io, metrics
 from tofmap.io import laserscan, robots, sonarlog
 from tofmap.readings import Readings
-from tofmap.validation import FormatError, OutputError
+from tofmap.validation import FormatError, NotAFileError, OutputError
 
 CASES = Cases()
 case = CASES.case
@@ -149,6 +149,12 @@ def angle_unit_a_mapping(folder, mp):
 @case(FormatError, "run.yaml: poses must name a CSV file, got ''")
 def an_empty_table_name(folder, mp):
     small_log(folder, poses="''")
+    return lambda: sonarlog.read_log("run.yaml"), ["map", "run.yaml", "--method", "atm"]
+
+
+@case(NotAFileError, r"a\x00b.csv: cannot be read (a NUL byte in the name)")
+def a_table_name_with_a_nul_byte(folder, mp):
+    small_log(folder, poses='"a\\0b.csv"')
     return lambda: sonarlog.read_log("run.yaml"), ["map", "run.yaml", "--method", "atm"]
 
 

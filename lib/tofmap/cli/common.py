@@ -290,9 +290,9 @@ def guard(main):
                     return EXIT_ERROR
                 finally:
                     sys.stdout = stdout
-        except Stopped as exc:  # a signal outside the command's own handling of Ctrl-C
+        except KeyboardInterrupt as exc:  # Ctrl-C or a signal outside the command's handling
             print("tofmap: interrupted", file=sys.stderr)
-            return 128 + exc.signum
+            return 128 + getattr(exc, "signum", 2)
         if received and status == 130:
             return 128 + received[0]
         return status

@@ -131,6 +131,8 @@ def existing(path, what: str = "file", sized: bool = True) -> Path:
         raise FileNotFoundError(f"{shown(path)}: no such {what}") from None
     except OSError as exc:  # a loop of links, a name too long, no permission
         raise NotAFileError(f"{shown(path)}: cannot be read ({exc.strerror or exc})") from None
+    except ValueError:  # a NUL byte in a name read from a file
+        raise NotAFileError(f"{shown(path)}: cannot be read (a NUL byte in the name)") from None
     if not stat.S_ISREG(st.st_mode):
         kind = _kind(st.st_mode)
         raise NotAFileError(f"{shown(path)}: is {kind}, not a file; only regular files are read")

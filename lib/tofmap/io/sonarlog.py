@@ -85,7 +85,7 @@ class SonarLog:
 
 
 def _read_csv(path, what, manifest) -> pd.DataFrame:
-    if not path.exists():
+    if "\0" not in str(path) and not path.exists():
         raise FileNotFoundError(f"{shown(path)}: no such file (the {what} table named in "
                                 f"{shown(manifest)})")
     return read_table(path, f"{what} table")
