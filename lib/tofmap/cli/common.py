@@ -179,7 +179,20 @@ class Stopped(KeyboardInterrupt):
 def stop_signals():
     """Inside the block, SIGTERM, SIGHUP and SIGQUIT raise `Stopped` (once; a second signal
     during the clean-up is ignored); yields the list of signals received. Outside the main
-    thread, nothing changes."""
+    thread, nothing changes.
+
+    Examples
+    --------
+    >>> import os, signal
+    >>> try:
+    ...     with stop_signals() as received:
+    ...         os.kill(os.getpid(), signal.SIGTERM)
+    ...         for _ in range(10**6):  # the handler runs between two bytecodes
+    ...             pass
+    ... except Stopped as exc:
+    ...     print(exc.signum == signal.SIGTERM, received == [signal.SIGTERM])
+    True True
+    """
     import signal
     import threading
 
@@ -266,6 +279,14 @@ def guard(main):
     import or memory failure outside the command's own error handling (a low ``ulimit -v``
     while scipy loads) is one line and exit 2, like every other error. Matplotlib's own
     log lines (a read-only HOME, an unwritable MPLCONFIGDIR) are not for the command's user.
+
+    Examples
+    --------
+    >>> def command(argv):
+    ...     import scipy_that_is_not_there  # noqa: F401
+    >>> guard(command)([])  # doctest: +SKIP
+    tofmap: error: cannot load scipy_that_is_not_there (No module named ...); is the memory ...
+    2
     """
     import functools
     import logging

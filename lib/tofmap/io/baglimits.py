@@ -24,7 +24,7 @@ from contextlib import contextmanager
 from pathlib import Path, PurePath
 
 from ..validation import FormatError, LimitError
-from .files import LIMITS, existing, shown
+from .files import LIMITS, existing, limits, shown
 from .yamlsafe import read_yaml
 
 _STEP = 1 << 20  # bytes handed out at a time by a bounded decompressing file
@@ -141,7 +141,19 @@ class _Zstd:
 def bounded_decompression(bag):
     """Inside the block, every decompression of rosbags is bounded (module docstring), and
     its errors name `bag`. The replaced functions are put back when the block ends (one bag
-    is read at a time: this is not for threads)."""
+    is read at a time: this is not for threads).
+
+    Examples
+    --------
+    >>> from rosbags.rosbag1 import reader
+    >>> with bounded_decompression("run.bag"), limits(chunk_bytes=1000):
+    ...     reader.decompressors["bz2"](bz2.compress(b"\\0" * 10**6))
+    Traceback (most recent call last):
+        ...
+    tofmap.validation.LimitError: run.bag: a bz2 chunk inflates to more than 0 MB, the limit ...
+    >>> reader.decompressors["bz2"] is bz2.decompress
+    True
+    """
     import lz4.frame
     from rosbags.rosbag1 import reader as reader1
     from rosbags.rosbag2 import reader as reader2, storage_mcap
@@ -185,7 +197,8 @@ def bounded_decompression(bag):
 def check_chunks(reader, bag) -> None:
     """The chunks of the open ROS 1 bags of an AnyReader checked against their file: a chunk
     that claims more bytes than the file holds is a FormatError (rosbags would allocate what
-    it claims), an uncompressed one over ``LIMITS.chunk_bytes`` a LimitError."""
+    it claims), an uncompressed one over ``LIMITS.chunk_bytes`` a LimitError. `rosbag.open_bag`
+    runs it on every bag it opens (tests/test_hostile_bags.py has bags to try it on)."""
     from rosbags.rosbag1 import reader as reader1
 
     plain = reader1.decompressors.get("none")

@@ -65,7 +65,24 @@ def raw_lines(path, limit: int = MAX_LINE):
 
 def lines(path, limit: int = MAX_LINE):
     """(line number, text) of every line, decoded as UTF-8 (a byte-order mark on the first
-    line dropped); undecodable bytes are a FormatError naming the line."""
+    line dropped); undecodable bytes are a FormatError naming the line.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = Path(tmp.name) / "t.csv"
+    >>> _ = path.write_bytes(b"\\xef\\xbb\\xbfx,y\\n1,\\xff\\n")
+    >>> rows = lines(path)
+    >>> next(rows)
+    (1, 'x,y')
+    >>> next(rows)
+    Traceback (most recent call last):
+        ...
+    tofmap.validation.FormatError: .../t.csv: line 2 is not UTF-8 text (byte 0xff)
+    >>> tmp.cleanup()
+    """
     for no, raw in raw_lines(path, limit):
         try:
             text = raw.decode("utf-8-sig" if no == 1 else "utf-8")
@@ -76,7 +93,18 @@ def lines(path, limit: int = MAX_LINE):
 
 
 def content(path, limit: int = MAX_LINE):
-    """(line number, text) of the lines that hold data: not blank, not a ``#`` comment."""
+    """(line number, text) of the lines that hold data: not blank, not a ``#`` comment.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "t.csv"
+    ...     _ = path.write_text("# a map\\n\\nx,y\\n1,2\\n")
+    ...     list(content(path)), first_content(path)
+    ([(3, 'x,y'), (4, '1,2')], (3, 'x,y'))
+    """
     for no, text in lines(path, limit):
         if text.strip() and not text.lstrip().startswith("#"):
             yield no, text
@@ -84,7 +112,7 @@ def content(path, limit: int = MAX_LINE):
 
 def first_content(path):
     """(line number, text) of the first data line, or (None, None) for a file without one;
-    only the head of the file is read."""
+    only the head of the file is read (`content` has an example)."""
     return next(content(path), (None, None))
 
 
