@@ -25,10 +25,11 @@ clobbered file.
 from __future__ import annotations
 
 from pathlib import Path
+from tokenize import TokenError
 
 import numpy as np
 
-from ..validation import FormatError, as_points
+from ..validation import FormatError, as_points, clip
 from .files import OutputPlan, atomic_path, check_limit, existing, shown
 from .e57 import read_e57, write_e57
 from .las import read_las, write_las
@@ -203,8 +204,10 @@ def _npy_header(path):
                 shape, _, dtype = np.lib.format.read_array_header_2_0(fh)
             else:
                 raise ValueError(f"unsupported .npy version {version}")
-        except (ValueError, OSError, EOFError, SyntaxError, TypeError) as exc:
-            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(exc)})") from None
+        except (ValueError, OSError, EOFError, SyntaxError, TypeError, TokenError, RecursionError,
+                MemoryError) as exc:  # numpy parses the header as a Python literal
+            text = " ".join(str(exc).split()) or type(exc).__name__
+            raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(clip(text))})") from None
         offset = fh.tell()
     if dtype.hasobject or not (np.issubdtype(dtype, np.number) or dtype == bool):
         raise FormatError(f"{shown(path)}: the .npy array holds {dtype}, not numbers")
@@ -246,7 +249,7 @@ def read_npy(path) -> np.ndarray:
     _npy_header(path)
     try:
         arr = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError) as exc:
+    except (ValueError, OSError, EOFError, SyntaxError, TypeError, TokenError) as exc:
         raise FormatError(f"{shown(path)}: not a readable .npy array ({shown(exc)})") from None
     return as_points(arr, name=shown(path))
 

@@ -10,6 +10,7 @@ import sys
 import numpy as np
 import pytest
 
+from tests.helpers import DEADLINE
 from tofmap import io
 from tofmap.io import robots, sonarlog
 from tofmap.io.readings_csv import read_readings
@@ -434,7 +435,7 @@ def test_a_missing_extra_in_a_real_process(folder):
     good_map(folder)
     code = ("import sys; sys.modules['plyfile'] = None; from tofmap.cli import main; "
             "sys.exit(main(['compare', 'a.ply', 'b.csv']))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=DEADLINE)
     assert out.returncode == 2 and out.stdout == ""
     assert out.stderr == ("tofmap: error: a.ply: reading or writing PLY needs the 'files' extra: "
                           "pip install 'tofmap[files]'\n")

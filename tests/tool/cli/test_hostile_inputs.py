@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from tests.helpers import DEADLINE
 from tofmap import cli, io, metrics
 from tofmap.io import laserscan, robots, sonarlog
 from tofmap.io.readings_csv import read_readings
@@ -244,7 +245,7 @@ def test_a_fifo_and_dev_zero_fail_fast_in_a_real_process(folder):
     os.symlink("/dev/zero", folder / "z.csv")
     for args in (["compare", "f.yaml", "f.yaml"], ["compare", "z.csv", "z.csv"]):
         out = subprocess.run([sys.executable, "-m", "tofmap", *args], capture_output=True, text=True,
-                             timeout=60)
+                             timeout=DEADLINE)
         assert out.returncode == 2 and out.stderr.count("\n") == 1 and "Traceback" not in out.stderr
 
 
