@@ -1,18 +1,36 @@
 """Execute notebooks in place (used by `make reproduce`).
 
-Each notebook runs in its own folder with the `python3` kernel; cell timing metadata is
-not recorded, so a re-run changes a notebook's file only where its outputs change. The
-notebooks do not depend on each other (each reads data/ and writes its own figures), so
+Each notebook runs in its own folder with the `python3` kernel. What is stored is what
+JupyterLab would store, so that neither a re-run nor a save from JupyterLab rewrites a file
+where its outputs did not change (docs/notebooks.md):
+
+- no cell timing metadata;
+- no widget state in the notebook's metadata: JupyterLab shows a saved widget output as its
+  still picture or its text until the cell runs, and writes the state's floats back as
+  integers (``33.0`` as ``33``) on save; the outputs keep their widget views (fixed ids);
+- the kernel talks to nbclient over IPC (Unix sockets), not TCP, so ipykernel has no reason
+  to warn "Kernel is running over TCP without encryption";
+- a cell's consecutive prints are merged into one output (`coalesce_streams`).
+
+The notebooks do not depend on each other (each reads data/ and writes its own figures), so
 they run two at a time (`--jobs`), one kernel per core of the 2-core machine this project
 is built on.
 """
 import argparse
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import nbformat
 from nbclient import NotebookClient
+from traitlets.config import Config
+
+
+def kernel_config(folder: str) -> Config:
+    """The kernel manager's settings: IPC transport, its sockets in `folder` (one folder per
+    kernel: two kernels started at once in one folder would pick the same socket names)."""
+    return Config({"KernelManager": {"transport": "ipc", "ip": str(Path(folder) / "kernel")}})
 
 
 def coalesce_streams(nb) -> None:
@@ -33,8 +51,11 @@ def coalesce_streams(nb) -> None:
 def run(path: Path) -> float:
     nb = nbformat.read(path, as_version=4)
     start = time.perf_counter()
-    NotebookClient(nb, timeout=600, kernel_name="python3", record_timing=False,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    with tempfile.TemporaryDirectory(prefix="tofmap-kernel-") as sockets:
+        NotebookClient(nb, timeout=600, kernel_name="python3", record_timing=False,
+                       store_widget_state=False, config=kernel_config(sockets),
+                       resources={"metadata": {"path": str(path.parent)}}).execute()
+    nb.metadata.pop("widgets", None)  # a state stored by an earlier run
     coalesce_streams(nb)
     nbformat.write(nb, path)
     return time.perf_counter() - start
