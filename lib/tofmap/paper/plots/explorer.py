@@ -11,14 +11,21 @@ The logic (`Figure1Points`, `draw_explorer`) is plain numpy and matplotlib, test
 notebook; `Figure1Explorer` wires it to ipywidgets and an ipympl canvas (the `notebooks`
 extra, pinned in environment.txt).
 
-Executed without a browser (nbval, nbclient, `make reproduce`), the explorer stays stable:
-its text form, the only part of its output that nbval compares, is `Figure1Explorer.summary`
-(fixed decimals), and every widget it makes gets a fixed model id (``tofmap-figure1-0001``
-and on, counted per kernel), so re-executing the notebook writes the same bytes. nbval never
-compares the widget view itself (it skips 'application/vnd.jupyter.widget-view+json').
+Its output carries three forms (`TextForm`), and each viewer shows the one it can: the live
+widget (JupyterLab, once the cell has run in its kernel), a still picture of the start, with
+the line "picture only: run this cell in JupyterLab ..." (a saved notebook opened in
+JupyterLab before the cell runs, the `make html` pages, any viewer without widgets), and one
+line of text (nbval, a terminal). Executed without a browser (nbval, nbclient, `make
+reproduce`), it stays stable: the text, the only part nbval compares, is
+`Figure1Explorer.summary` (fixed decimals); the picture is drawn without a timestamp; every
+widget gets a fixed model id (``tofmap-figure1-0001`` and on, counted per kernel); so
+re-executing the notebook writes the same bytes. nbval never compares the widget view nor the
+picture (it skips 'application/vnd.jupyter.widget-view+json' and 'image/png').
 """
 from __future__ import annotations
 
+import base64
+import io
 import itertools
 from contextlib import contextmanager
 
@@ -222,14 +229,19 @@ def widgets(what: str):
     return ipywidgets
 
 
-def widget_canvas(size: str):
-    """(figure, axes, canvas, manager): a figure of one of the house `SIZES` on an ipympl
-    canvas, with no toolbar, header, footer or resizing (a drag moves a point, not the view).
+def inches(size) -> tuple[float, float]:
+    """A figure size: one of the house `SIZES` by name, or (width, height) in inches."""
+    return tuple(SIZES[size]) if isinstance(size, str) else (float(size[0]), float(size[1]))
+
+
+def widget_canvas(size):
+    """(figure, axes, canvas, manager): a figure of `size` (`inches`) on an ipympl canvas,
+    with no toolbar, header, footer or resizing (a drag moves a point, not the view).
     Make it inside `fixed_model_ids` and `style`."""
     from matplotlib.figure import Figure
 
     Canvas, FigureManager = _ipympl()
-    figure = Figure(figsize=SIZES[size], dpi=DPI, layout="constrained")
+    figure = Figure(figsize=inches(size), dpi=DPI, layout="constrained")
     ax = figure.add_subplot()
     canvas = Canvas(figure)
     manager = FigureManager(canvas, 0)
@@ -238,14 +250,62 @@ def widget_canvas(size: str):
     return figure, ax, canvas, manager
 
 
+#: The line on the still picture: what a reader who sees it has to do.
+HINT = "picture only: run this cell in JupyterLab to move {what}"
+
+
 class TextForm:
-    """A widget shown by JupyterLab, and in plain text (nbval, a terminal) by `summary()`."""
+    """An explorer's output in three forms, best first: the widget (`self.widget`, live in
+    JupyterLab once its cell has run), a still picture of it (image/png, `picture()` with the
+    `HINT` line: what JupyterLab shows of a saved output before the cell runs, and the `make
+    html` pages) and one line of text (text/plain, `summary()`: nbval, a terminal).
+
+    Subclasses give `summary()`, `draw(ax)` (the panel as it stands), `size` (`inches`) and
+    `what` (what the reader moves, for the hint).
+
+    Examples
+    --------
+    >>> ex = figure1_explorer([(0.0, 0.5), (4.0, 1.0)], [(0.0, 0.0)])
+    >>> sorted(ex._repr_mimebundle_())
+    ['application/vnd.jupyter.widget-view+json', 'image/png', 'text/plain']
+    >>> ex.png() == ex.png(), ex.png()[:4] == b"\\x89PNG"
+    (True, True)
+    >>> ex.picture().get_suptitle()
+    'picture only: run this cell in JupyterLab to move the points'
+    """
+
+    size = "single"
+    what = "the points"
 
     def summary(self) -> str:
         raise NotImplementedError
 
+    def draw(self, ax) -> None:
+        raise NotImplementedError
+
+    def picture(self, hint: bool = True):
+        """The panel as it stands, on a figure of its own outside pyplot (so it is never
+        shown twice), with the `HINT` line on top unless `hint` is False."""
+        from matplotlib.figure import Figure
+
+        with style():
+            figure = Figure(figsize=inches(self.size), dpi=DPI, layout="constrained")
+            self.draw(figure.add_subplot())
+            if hint:
+                figure.suptitle(HINT.format(what=self.what), fontsize=9, style="italic",
+                                color="#555555")
+        return figure
+
+    def png(self) -> bytes:
+        """`picture()` as PNG bytes, byte-stable (no software or date in the file)."""
+        buffer = io.BytesIO()
+        with style():
+            self.picture().savefig(buffer, format="png", dpi=DPI, metadata={"Software": None})
+        return buffer.getvalue()
+
     def _repr_mimebundle_(self, **kwargs):
         bundle = self.widget._repr_mimebundle_(**kwargs)
+        bundle["image/png"] = base64.b64encode(self.png()).decode("ascii")
         bundle["text/plain"] = self.summary()
         return bundle
 
@@ -363,14 +423,18 @@ class Figure1Explorer(TextForm):
         self._drag = None
 
     # -- drawing ---------------------------------------------------------------------------
+    def draw(self, ax) -> None:
+        draw_explorer(ax, self.points, self.frame, self.choose.value)
+
     def update(self):
         with style():
-            draw_explorer(self.ax, self.points, self.frame, self.choose.value)
+            self.draw(self.ax)
         self.table.value = self.points.table().to_html(border=0)
         self.canvas.draw_idle()
 
     def summary(self) -> str:
-        return "Figure 1 explorer (open in JupyterLab to move the points). " + summary(self.points)
+        return ("Figure 1 explorer (run this cell in JupyterLab to move the points). "
+                + summary(self.points))
 
 
 def figure1_explorer(P, Q, frame=None) -> Figure1Explorer:
@@ -379,4 +443,4 @@ def figure1_explorer(P, Q, frame=None) -> Figure1Explorer:
 
 
 __all__ = ["Figure1Points", "Figure1Explorer", "figure1_explorer", "draw_explorer", "summary",
-           "default_frame", "fixed_model_ids", "OUTLIER_SPOTS", "PICK_RADIUS"]
+           "default_frame", "fixed_model_ids", "TextForm", "HINT", "OUTLIER_SPOTS", "PICK_RADIUS"]

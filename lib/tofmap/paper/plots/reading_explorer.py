@@ -12,12 +12,15 @@ arc meets them.
 what they keep and why (`tofmap.mapping.explain`: ATM's counting rule on the arc's crossings,
 directional processing's window maximum and vote threshold), so it can never drift from them. `ReadingExplorer` wires it to ipywidgets and an ipympl
 canvas, with the same fixed widget ids as the Figure 1 explorer (`explorer.fixed_model_ids`),
-so the executed notebook is byte-stable; its text form, all that nbval compares, is
-`OneReading.summary`.
+so the executed notebook is byte-stable; like it, its output is the live widget, a still
+picture (`explorer.TextForm`) and a line of text, all that nbval compares (`OneReading.summary`).
+`disputed_echo` finds a reading worth starting on: one the methods disagree about, where a
+step of a slider changes what they keep (`moves_table` lists what the first steps do).
 """
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 from ... import facts
 from ...mapping import explain
@@ -103,7 +106,7 @@ def draw_one_reading(ax, one: OneReading, frame=None):
     f = one.fate()
     crossings = points_on_arcs(chosen, f["method 2"]["crossing_angles"][None])[0]
     if len(crossings):
-        ax.scatter(crossings[:, 0], crossings[:, 1], s=10, marker="|", color=COLORS["method2"],
+        ax.scatter(crossings[:, 0], crossings[:, 1], s=60, marker="|", color=COLORS["method2"],
                    zorder=5, label=f"its crossings ({len(crossings)})")
     shown = {1: f["method 1"]["point"], 2: f["method 2"]["point"], 3: f["method 3"]["point"]}
     for m, size in ((1, 90), (2, 60), (3, 36)):
@@ -121,9 +124,64 @@ def draw_one_reading(ax, one: OneReading, frame=None):
         ax.set_ylim(frame[2], frame[3])
     ax.set_aspect("equal")
     label_axes(ax, "m")
-    ax.set_title(f"{f['method 2']['why']}; DM: {f['method 3']['why']}", fontsize=8)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0)
+    ax.set_title(f"ATM: {f['method 2']['why']}\nDM: {f['method 3']['why']}", fontsize=8)
+    # a figure legend under the panel: the constrained layout keeps it inside the figure
+    figure = ax.figure
+    for old in list(figure.legends):
+        old.remove()
+    figure.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7)
     return ax
+
+
+def disputed_echo(readings) -> int:
+    """The first echo the methods disagree about: ATM ignores it (exactly two crossings) and
+    directional processing keeps it; 0 if there is none. Such an arc lies among others, so a
+    small move changes its crossings or its votes, and with them what the methods keep.
+
+    Examples
+    --------
+    >>> from tofmap import Readings
+    >>> xy = [[0.6, 0], [0, 0], [0.05, 0], [0.1, 0]]   # one arc alone, then three that cross
+    >>> r = Readings(xy, np.full(4, np.pi / 2), [1.0] * 4, theta0=0.2)
+    >>> [d.why for d in explain(2, r)][:2]
+    ['no crossing: its mid-point, as method 1', 'two crossings: ignored']
+    >>> disputed_echo(r)
+    1
+    """
+    echoes = readings.echoes()
+    atm_says, dm_says = explain(2, echoes), explain(3, echoes)
+    for k, (a, d) in enumerate(zip(atm_says, dm_says)):
+        if a.as_dict()["crossings"] == 2 and not a.kept and d.kept:
+            return k
+    return 0
+
+
+def moves_table(one: OneReading, ranges_mm=(-5.0, 5.0), turns_deg=(-2.0, 2.0)) -> pd.DataFrame:
+    """What ATM and directional processing make of the chosen reading as measured and after
+    each small move (range in mm, line of sight in deg; one at a time): their own words
+    (`tofmap.mapping.explain`). The reading is put back as it was.
+
+    Examples
+    --------
+    >>> from tofmap import Readings
+    >>> r = Readings(np.zeros((3, 2)) + [[0, 0], [0.05, 0], [0.1, 0]], np.full(3, np.pi / 2),
+    ...              [1.0, 1.0, 1.0], theta0=0.2)
+    >>> moves_table(OneReading(r, 1), ranges_mm=(300.0,), turns_deg=())["ATM"].tolist()
+    ['two crossings: ignored', 'no crossing: its mid-point, as method 1']
+    """
+    start = (one.range, one.los)
+    rows = {"as measured": start}
+    rows.update({f"range {d:+.0f} mm": (start[0] + d / 1000, start[1]) for d in ranges_mm})
+    rows.update({f"turn {t:+.0f} deg": (start[0], start[1] + np.radians(t)) for t in turns_deg})
+    table = {}
+    try:
+        for name, (rng, los) in rows.items():
+            one.set(rng, los)
+            f = one.fate()
+            table[name] = {"ATM": f["method 2"]["why"], "DM": f["method 3"]["why"]}
+    finally:
+        one.set(*start)
+    return pd.DataFrame(table).T
 
 
 def _frame(one: OneReading, pad: float = 0.15):
@@ -136,13 +194,19 @@ class ReadingExplorer(TextForm):
     """The widget: range and angle sliders for the chosen echo, and the panel. Display it as
     a cell's value (JupyterLab); its text form is `OneReading.summary`."""
 
+    #: The scenes' frames are about 1.4 times as wide as high: "wide" would leave half of the
+    #: figure blank beside the map, and 750 px fit JupyterLab's output area beside its file
+    #: browser; the legend goes under the map.
+    size = (7.5, 5.2)
+    what = "the reading"
+
     def __init__(self, readings, k: int = 0):
         w = widgets("the reading explorer")
         self.one = OneReading(readings, k)
         self.frame = _frame(self.one)
         r0, a0 = self.one.start
         with fixed_model_ids("tofmap-reading"), style():
-            self.figure, self.ax, self.canvas, self.manager = widget_canvas("wide")
+            self.figure, self.ax, self.canvas, self.manager = widget_canvas(self.size)
             self.range = w.FloatSlider(value=r0, min=max(r0 - RANGE_SPAN, 0.05), max=r0 + RANGE_SPAN,
                                        step=0.005, description="range (m)", readout_format=".3f")
             self.angle = w.FloatSlider(value=0.0, min=-ANGLE_SPAN, max=ANGLE_SPAN, step=0.5,
@@ -153,15 +217,20 @@ class ReadingExplorer(TextForm):
         self.angle.observe(lambda _: self.update(), names="value")
         self.update()
 
+    def draw(self, ax) -> None:
+        draw_one_reading(ax, self.one, self.frame)
+
     def update(self):
         self.one.set(self.range.value, self.one.start[1] + np.radians(self.angle.value))
         with style():
-            draw_one_reading(self.ax, self.one, self.frame)
+            self.draw(self.ax)
         self.text.value = self.one.summary()
         self.canvas.draw_idle()
 
     def summary(self) -> str:
-        return "Reading explorer (open in JupyterLab to move the reading). " + self.one.summary()
+        return ("Reading explorer (run this cell in JupyterLab to move the reading). "
+                + self.one.summary())
 
 
-__all__ = ["OneReading", "ReadingExplorer", "draw_one_reading", "RANGE_SPAN", "ANGLE_SPAN"]
+__all__ = ["OneReading", "ReadingExplorer", "draw_one_reading", "disputed_echo", "moves_table",
+           "RANGE_SPAN", "ANGLE_SPAN"]
