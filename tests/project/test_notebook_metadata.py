@@ -52,11 +52,13 @@ def test_cells_carry_no_timing_or_interface_state(path):
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_the_file_is_written_as_nbformat_writes_it(path):
-    """JupyterLab's server writes with nbformat: the same JSON layout, byte for byte."""
+    """JupyterLab's server writes with nbformat: the same JSON layout, byte for byte (its v4
+    writer, without the schema validation that nbformat.write adds)."""
     import nbformat
+    from nbformat.v4 import nbjson
 
     text = path.read_text(encoding="utf-8")
-    assert nbformat.writes(nbformat.reads(text, as_version=4)) + "\n" == text
+    assert nbjson.writes(nbformat.from_dict(json.loads(text))) + "\n" == text
 
 
 def test_the_project_kernel_spec_has_the_notebooks_display_name():
