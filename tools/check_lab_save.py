@@ -119,7 +119,7 @@ def main(argv=None) -> int:
                 changed += not same
                 kinds = ", ".join(f"{shown.count(k)} {k}" for k in sorted(set(shown)))
                 print(f"{original}: {'unchanged' if same else 'REWRITTEN'} by a save "
-                      f"(outputs shown as: {kinds})", flush=True)
+                      f"(the outputs JupyterLab has drawn, as: {kinds})", flush=True)
                 if not same:
                     diff = difflib.unified_diff(original.read_text().splitlines(),
                                                 copy.read_text().splitlines(), lineterm="", n=1)
