@@ -22,11 +22,10 @@ import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from chromium import Browser  # noqa: E402
+from chromium import LOCAL, Browser  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 #: What each widget output is shown as, read from the page: the MIME type JupyterLab chose.
@@ -58,7 +57,7 @@ def start_lab(folder: Path, port: int) -> subprocess.Popen:
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         try:
-            urllib.request.urlopen(f"http://127.0.0.1:{port}/api/status", timeout=2).close()
+            LOCAL.open(f"http://127.0.0.1:{port}/api/status", timeout=2).close()
             return lab
         except OSError:
             time.sleep(0.5)
@@ -70,7 +69,7 @@ def kernel_idle(port: int, name: str, timeout: float = 60) -> None:
     """Wait until the server's session of notebook `name` has a kernel that is idle."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/sessions", timeout=5) as r:
+        with LOCAL.open(f"http://127.0.0.1:{port}/api/sessions", timeout=5) as r:
             sessions = json.load(r)
         if any(s["path"] == name and (s.get("kernel") or {}).get("execution_state") == "idle"
                for s in sessions):

@@ -31,6 +31,8 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--disable-dev-shm-usage"]
 #: Every host name resolves to nothing: a page that would fetch from the internet cannot.
 OFFLINE_FLAGS = ["--host-resolver-rules=MAP * ~NOTFOUND"]
+#: Local requests go straight to Chromium, whatever proxy the environment names.
+LOCAL = urllib.request.build_opener(urllib.request.ProxyHandler({}))
 #: URL schemes that never leave the machine.
 LOCAL_SCHEMES = ("file:", "data:", "about:", "blob:", "chrome:", "devtools:")
 
@@ -105,7 +107,7 @@ class Browser:
     def _page_target(self, port: int) -> dict:
         deadline = time.monotonic() + self.timeout
         while time.monotonic() < deadline:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=5) as r:
+            with LOCAL.open(f"http://127.0.0.1:{port}/json/list", timeout=5) as r:
                 pages = [t for t in json.load(r) if t.get("type") == "page"]
             if pages:
                 return pages[0]
