@@ -140,8 +140,9 @@ class Browser:
                                          for a in params.get("args", [])))
 
     def open(self, url: str) -> None:
-        """Navigate and wait for the load event."""
+        """Navigate and wait for the load event; `requests` and `events` start afresh."""
         self.events.clear()
+        self.requests.clear()
         self.send("Page.navigate", url=url)
         self.wait_for("document.readyState === 'complete'")
 

@@ -48,6 +48,9 @@ def browser():
 
 
 def _open(browser, page: Path) -> None:
+    """Open `page` unless it is open already (its requests are still the record of its load)."""
+    if browser.evaluate("location.href") == page.as_uri():
+        return
     browser.open(page.as_uri())
     # MathJax typesets after the load event: wait until its queue is empty
     browser.wait_for("window.MathJax && MathJax.Hub && MathJax.Hub.queue.pending === 0 "
