@@ -15,14 +15,34 @@ more than about 2^959 in magnitude (from 1e-150 to 1e150, say) have no such scal
 refused (ValueError), as is a nearest distance beyond the largest float64 (1.8e308). Inputs
 in the safe range (every nonzero |x| within [2^-459, 2^500)) take the unscaled path.
 
-Implementation notes (speed only; the answer is the exact nearest-neighbour distance either
-way). With the optional `pykdtree` installed and workers=-1, trees are pykdtree's (OpenMP
-queries on every core; float64 distances bit-identical to cKDTree's: both sum the squared
-coordinate differences in axis order, then take one square root); otherwise scipy's cKDTree,
-built unbalanced (faster to build, same answers). `nearest_both` builds its two trees at once
-on two threads (both builders release the GIL). When several points tie as nearest, the
-index returned may differ between the two tree libraries; the distance does not. A missing
-neighbour (k larger than the tree) is index len(tree) and distance inf with either library.
+Fast on random-order maps. The queries are asked along a Z-order curve (`zorder`, in blocks
+of `BLOCK` points), so that consecutive queries find the same tree nodes in cache; the trees
+themselves are built on the points as given. Each query's answer does not depend on when it
+is asked, so distances and indices are exactly those of the same queries asked in input
+order. Its cost: one sort of each query map (8 bytes a point while sorting, then 4 bytes a
+point of permutation; the points are never copied) and one block of gathered queries.
+
+Repeated points. A point given more than `zorder.REPEATS` (16) times would make a tree leaf
+that cannot be split, and every query reaching it would scan all the copies (1e5 copies of
+one point: minutes). Such a map's tree holds each distinct point once, found exactly while
+sorting; an index then names the first copy of its point. The distances are unchanged (the
+copies are at the same place), and so is every criterion. Queries for k > 1 neighbours count
+the copies, as the map has them, through a tree of all the points (built when first asked).
+
+Memory. The trees and queries live in C code that does not check its allocations, so each
+tree's memory is reserved before it is built (its estimate, plus room for the query threads):
+what is not available is a MemoryError that names it, never a crash. Under an address-space
+limit (``ulimit -v``), and for maps of more than `_PARALLEL_MAX` points, the two trees of
+`nearest_both` are built one after the other, each freed after its queries, so that at most
+one tree is held beside the results.
+
+Implementation notes (speed only). With the optional `pykdtree` installed and workers=-1,
+trees are pykdtree's (OpenMP queries on every core; float64 distances bit-identical to
+cKDTree's: both sum the squared coordinate differences in axis order, then take one square
+root); otherwise scipy's cKDTree, built unbalanced (faster to build, same answers). When
+several points tie as nearest, the index returned may differ between the two tree libraries;
+the distance does not. A missing neighbour (k larger than the tree) is index len(tree) and
+distance inf with either library. Indices are int32 below 2^31 - 1 points (else int64).
 """
 from __future__ import annotations
 
@@ -31,6 +51,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.spatial import cKDTree
+
+from . import zorder
+from .zorder import Order, index_dtype
 
 try:  # optional speed-up: an OpenMP KD-tree whose distances are bit-identical to cKDTree's
     from pykdtree.kdtree import KDTree as _PyKDTree
@@ -47,6 +70,18 @@ _TINY = 2.0 ** -459
 _TRUST = 2.0 ** -480
 #: Radius (at the tree's scale) holding every point that may be nearer than `_TRUST`.
 _BALL = 2.0 ** -478
+#: Points in a leaf of a pykdtree tree.
+LEAF = 16
+#: Fewer query points than this are asked as given (they fit in cache anyway).
+ORDER_MIN = 4096
+#: Query points asked at a time along the Z-order curve (one gathered block, 6 MB in 3-D).
+BLOCK = 1 << 18
+#: Both trees of `nearest_both` are built at once, on two threads, for maps of this size.
+_PARALLEL_MIN, _PARALLEL_MAX = 20_000, 1 << 21
+#: Bytes per point of a pykdtree tree beyond its permutation (its nodes: 7-10 measured on
+#: uniform, clustered, gridded, repeated and exponentially spaced maps; room for less even
+#: ones), and room for the query threads' stacks.
+_NODE_BYTES, _THREAD_BYTES = 24, 1 << 25
 
 
 def _use_pykdtree(workers) -> bool:
@@ -55,15 +90,24 @@ def _use_pykdtree(workers) -> bool:
 
 class _Span:
     """The magnitudes of an array of coordinates: the largest |x| (`hi`) and whether some
-    nonzero |x| is below 2^-459 (`tiny`: squared differences could underflow)."""
+    nonzero |x| is below 2^-459 (`tiny`: squared differences could underflow). One pass, in
+    chunks (no temporary the size of the map)."""
 
     def __init__(self, points):
         self.hi, self.tiny = 0.0, False
-        if points.size:
-            a = np.abs(points)
-            self.hi = float(a.max())
-            small = a < _TINY
-            self.tiny = bool(small.any()) and bool((a[small] > 0).any())
+        flat = points.reshape(-1)
+        if not flat.size:
+            return
+        self.hi = float(max(abs(flat.min()), abs(flat.max())))
+        if np.isnan(self.hi) or self.hi < _TINY:  # (NaN: checked by the callers)
+            self.tiny = bool(np.any((flat != 0) & (np.abs(flat) < _TINY)))
+            return
+        step = 1 << 18
+        for s in range(0, flat.size, step):
+            a = np.abs(flat[s:s + step])
+            if a.min() < _TINY and bool(np.any((a > 0) & (a < _TINY))):
+                self.tiny = True
+                return
 
 
 def _exponent(*spans: _Span) -> int:
@@ -76,21 +120,51 @@ def _exponent(*spans: _Span) -> int:
     return 500 - int(np.frexp(hi)[1]) if hi > 0 else 0
 
 
+def _address_limited() -> bool:
+    """Whether the process runs under an address-space or data limit (``ulimit -v``, -d)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not POSIX
+        return False
+    for name in ("RLIMIT_AS", "RLIMIT_DATA"):
+        which = getattr(resource, name, None)
+        if which is not None and resource.getrlimit(which)[0] != resource.RLIM_INFINITY:
+            return True
+    return False
+
+
+def _reserve(nbytes: float, what: str) -> None:
+    """MemoryError naming `what` unless `nbytes` can be had now (mapped and released at once,
+    never touched): the C code that follows does not check its allocations."""
+    try:
+        np.empty(int(nbytes), dtype=np.uint8)
+    except MemoryError:
+        raise MemoryError(f"nearest neighbours: {what} needs about {nbytes / 1e6:.0f} MB of "
+                          "memory, which is not available") from None
+
+
 class Tree:
     """A KD-tree of `points` built at the power-of-two scale 2^`exponent` (`query` rebuilds it
-    at a common scale when query points would overflow at this one)."""
+    at a common scale when query points would overflow at this one). `order`: the points'
+    `zorder.Order`, if known (only its `distinct` is used: which points the tree holds)."""
 
-    def __init__(self, points, workers: int = -1, exponent: int | None = None, span=None):
+    def __init__(self, points, workers: int = -1, exponent: int | None = None, span=None,
+                 order: Order | None = None):
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         self.workers = workers
         self.span = _Span(self.points) if span is None else span
+        if order is None and len(self.points) > LEAF:
+            order = zorder.order(self.points)
+        #: Indices of the distinct points the tree holds (None: all the points, as given).
+        self.distinct = None if order is None else order.distinct
         self._build(_exponent(self.span) if exponent is None else int(exponent))
 
     def _build(self, exponent: int) -> None:
         self.exponent = exponent
         self.scaled = _scaled(self.points, exponent)
-        self.kdtree = _build(self.scaled, self.workers)
-        self._ball = None
+        self.kdtree = _build(self.scaled if self.distinct is None else self.scaled[self.distinct],
+                             self.workers)
+        self._ball = self._full = None
 
     def __len__(self) -> int:
         return len(self.points)
@@ -108,6 +182,15 @@ class Tree:
             self._ball = cKDTree(self.scaled)
         return self._ball
 
+    def for_k(self, k: int):
+        """The tree that answers k neighbours, and the map from its indices to the points'
+        (None: the same): the distinct points for k = 1, all of them for k > 1."""
+        if k == 1 or self.distinct is None:
+            return self.kdtree, self.distinct
+        if self._full is None:
+            self._full = _build(self.scaled, self.workers)
+        return self._full, None
+
 
 def _scaled(points, k: int):
     return points if k == 0 else np.ldexp(points, k)
@@ -115,7 +198,10 @@ def _scaled(points, k: int):
 
 def _build(points, workers):
     if _use_pykdtree(workers):
-        return _PyKDTree(points, leafsize=16)
+        n, d = points.shape
+        _reserve(n * (4 if n * d < 2 ** 32 else 8) + n * _NODE_BYTES + _THREAD_BYTES,
+                 f"a KD-tree of {n} points")
+        return _PyKDTree(points, leafsize=LEAF)
     return cKDTree(points, balanced_tree=False, compact_nodes=False)
 
 
@@ -124,26 +210,29 @@ def tree(points, workers: int = -1) -> Tree:
     return Tree(points, workers)
 
 
-def query(kdtree: Tree, points, workers: int = -1, k: int = 1, span=None):
+def order(points) -> Order:
+    """The Z-order of `points` (`zorder.order`), to pass to `query` when the same points, or
+    points moved together (ICP: a rigid motion keeps neighbours neighbours), are asked again
+    and again: the sort is then done once (not at all for fewer than `ORDER_MIN` points)."""
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    return zorder.order(points, repeats=False) if len(points) >= ORDER_MIN else Order(None)
+
+
+def query(kdtree: Tree, points, workers: int = -1, k: int = 1, span=None,
+          order: Order | None = None):
     """Distances and indices of the `k` nearest tree points of each of `points`: arrays of
-    shape (n,) for k = 1, (n, k) otherwise. Exact at any scale (see the module's notes)."""
+    shape (n,) for k = 1, (n, k) otherwise. Exact at any scale (see the module's notes).
+    `order`: the points' Z-order (`neighbours.order`), if known; it changes only the speed."""
     points = np.ascontiguousarray(points, dtype=np.float64)
     span = _Span(points) if span is None else span
     if not kdtree.fits(span):
         kdtree.rescale(span)
     e = kdtree.exponent
     x = _scaled(points, e)
-    if isinstance(kdtree.kdtree, cKDTree):
-        d, idx = kdtree.kdtree.query(x, k=k, workers=workers)
-    else:
-        d, idx = kdtree.kdtree.query(x, k=k)
-    d, idx = np.asarray(d, dtype=np.float64), np.asarray(idx, dtype=np.int64)
-    n = len(kdtree)
-    missing = idx >= n
-    if missing.any():  # a missing neighbour (k > n): cKDTree's convention for both libraries
-        idx[missing], d[missing] = n, np.inf
+    d, idx = _ask(kdtree, x, workers, k, order)
     if e == 0 and not (span.tiny or kdtree.span.tiny):
         return d, idx  # the fast path: nothing can overflow or underflow
+    missing = idx >= len(kdtree)
     with np.errstate(over="ignore"):
         out = np.ldexp(d, -e)
     rows = _suspects(kdtree, points, d, idx)
@@ -154,6 +243,46 @@ def query(kdtree: Tree, points, workers: int = -1, k: int = 1, span=None):
         raise ValueError(f"nearest neighbours: {int(over.sum())} nearest distance(s) exceed "
                          "the largest float64 (1.8e308): the maps are too far apart to measure")
     return out, idx
+
+
+def _ask(kdtree: Tree, x, workers, k: int, order: Order | None):
+    """The tree's answers for the query points `x` (at its scale): asked along their Z-order
+    in blocks when there are many, indices into the tree's points, missing ones len(tree)."""
+    tree_k, index = kdtree.for_k(k)
+    m, n = len(x), len(kdtree)
+    if m < ORDER_MIN:
+        return _answers(tree_k, x, workers, k, index, n)
+    perm = (order if order is not None else zorder.order(x, repeats=False)).perm
+    if perm is not None and len(perm) != m:
+        raise ValueError(f"query: the order is of {len(perm)} points, the query of {m}")
+    shape = (m,) if k == 1 else (m, k)
+    d, idx = np.empty(shape), np.empty(shape, dtype=index_dtype(n))
+    for s in range(0, m, BLOCK):  # blocks: also lets Ctrl-C in between
+        sel = slice(s, s + BLOCK) if perm is None else perm[s:s + BLOCK]
+        xb = x[sel] if perm is None else x.take(sel, axis=0)
+        d[sel], idx[sel] = _answers(tree_k, xb, workers, k, index, n)
+    return d, idx
+
+
+def _answers(tree_k, x, workers, k: int, index, n: int):
+    """One query of the library's tree, its indices mapped to the points' (`index`), a
+    missing neighbour as index n and distance inf."""
+    if isinstance(tree_k, cKDTree):
+        d, raw = tree_k.query(x, k=k, workers=workers)
+    else:
+        d, raw = tree_k.query(x, k=k)
+    d = np.asarray(d, dtype=np.float64)
+    held = n if index is None else len(index)
+    dtype = index_dtype(n)
+    if k == 1 and index is None:  # every query has a neighbour
+        return d, raw.astype(dtype, copy=False)
+    found = raw < held
+    idx = np.where(found, raw, 0).astype(dtype)
+    if index is not None:
+        idx = index[idx]
+    if not found.all():  # k > n: cKDTree's convention for both libraries
+        idx[~found], d[~found] = n, np.inf
+    return d, idx
 
 
 def _suspects(kdtree: Tree, points, d, idx) -> np.ndarray:
@@ -184,8 +313,8 @@ def _exact_nearest(kdtree: Tree, points, x, reported, k: int):
     m = np.abs(delta).max(axis=1)
     K = np.where(m > 0, 500 - np.frexp(m)[1], 0)
     dist = np.ldexp(np.sqrt(np.sum(np.ldexp(delta, K[:, None]) ** 2, axis=1)), -K)
-    order = np.lexsort((dist, row))
-    row, j, dist = row[order], j[order], dist[order]
+    by = np.lexsort((dist, row))
+    row, j, dist = row[by], j[by], dist[by]
     first = np.searchsorted(row, np.arange(len(x)))
     out_d = np.full((len(x), k), np.inf)
     out_i = np.full((len(x), k), len(kdtree), dtype=np.int64)
@@ -202,22 +331,30 @@ def nearest(P, Q, workers: int = -1) -> tuple[np.ndarray, np.ndarray]:
     return query(tree(Q, workers), P, workers)
 
 
-_PARALLEL_MIN = 20_000  # below this, two builds cost less than starting a thread
+def _order_of(points) -> Order | None:
+    return zorder.order(points) if len(points) > LEAF else None
 
 
 def nearest_both(P, Q, workers: int = -1):
-    """(d_p, nn_p), (d_q, nn_q): both directions, the two trees built concurrently at one
-    common scale."""
+    """(d_p, nn_p), (d_q, nn_q): both directions at one common scale, each map sorted once
+    (its Z-order serves its queries and its tree's repeat check)."""
     P = np.ascontiguousarray(P, dtype=np.float64)
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     sp, sq = _Span(P), _Span(Q)
     e = _exponent(sp, sq)
-    if min(len(P), len(Q)) >= _PARALLEL_MIN and workers != 1 and (os.cpu_count() or 1) > 1:
-        with ThreadPoolExecutor(2) as pool:
-            tree_q, tree_p = pool.map(lambda a: Tree(a[0], workers, e, a[1]), ((Q, sq), (P, sp)))
-    else:
-        tree_q, tree_p = Tree(Q, workers, e, sq), Tree(P, workers, e, sp)
-    return query(tree_q, P, workers, span=sp), query(tree_p, Q, workers, span=sq)
+    op, oq = _order_of(P), _order_of(Q)
+    if (_PARALLEL_MIN <= min(len(P), len(Q)) and max(len(P), len(Q)) <= _PARALLEL_MAX
+            and workers != 1 and (os.cpu_count() or 1) > 1 and not _address_limited()):
+        with ThreadPoolExecutor(2) as pool:  # both builders release the GIL
+            tree_q, tree_p = pool.map(lambda a: Tree(a[0], workers, e, a[1], a[2]),
+                                      ((Q, sq, oq), (P, sp, op)))
+        return (query(tree_q, P, workers, span=sp, order=op),
+                query(tree_p, Q, workers, span=sq, order=oq))
+    # one tree at a time, each freed after its queries (large maps, or a memory limit)
+    near_p = query(Tree(Q, workers, e, sq, oq), P, workers, span=sp, order=op)
+    op = op if op is None else op._replace(perm=None)  # only its repeat check is left to use
+    return near_p, query(Tree(P, workers, e, sp, op), Q, workers, span=sq, order=oq)
 
 
-__all__ = ["Tree", "tree", "query", "nearest", "nearest_both"]
+__all__ = ["LEAF", "ORDER_MIN", "BLOCK", "Tree", "tree", "order", "query", "nearest",
+           "nearest_both"]

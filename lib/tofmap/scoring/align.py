@@ -201,7 +201,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
         raise ValueError(f"trim must lie in [0, 1), got {trim}")
     if int(max_iterations) < 1:
         raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
-    tree = neighbours.tree(Q)
+    tree, along = neighbours.tree(Q), neighbours.order(P)  # P's Z-order serves every X = R P + t
     if inlier_distance is None:
         spacing = max(sample_spacing(P), sample_spacing(Q),
                       0.0 if resolution is None else positive(resolution, "resolution"))
@@ -223,7 +223,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
     iterations = 0
     for iterations in range(1, int(max_iterations) + 1):
         X = P @ R.T + t
-        dist, idx = neighbours.query(tree, X)
+        dist, idx = neighbours.query(tree, X, order=along)
         if keep_n < len(P):
             keep = np.argpartition(dist, keep_n - 1)[:keep_n]
         else:
@@ -237,7 +237,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
             break
         previous = err
 
-    dist = neighbours.query(tree, P @ R.T + t)[0]
+    dist = neighbours.query(tree, P @ R.T + t, order=along)[0]
     inliers = dist <= inlier_distance
     rmse = float(np.sqrt(np.mean(dist[inliers] ** 2))) if inliers.any() else float("nan")
     return Alignment(R, t, iterations, converged, float(inliers.mean()), rmse, inlier_distance)
