@@ -22,11 +22,18 @@ from ..facts import PIXEL_SIZE
 from ..grid import pixel_index
 from ..readings import Readings
 from ..validation import positive
+from .. import zorder
 from .arcs import arc_samples, as_readings
+from .intersections import arc_bounding_boxes
 
-#: Most arc samples `arc_map` builds (about 1 GB of working memory): 1e5 readings of 5 m at
-#: 1 cm pixels need 2.2e7. Far more means a unit error (ranges in mm) or absurd ranges.
-MAX_ARC_SAMPLES = 5e7
+#: Most arc samples `arc_map` builds by default: a time limit (about a minute here; the
+#: memory is bounded by the blocks below whatever the number): 1e6 readings of a corridor
+#: need 5.5e7. Far more means a unit error (ranges in mm) or absurd ranges; `max_samples`
+#: raises it.
+MAX_ARC_SAMPLES = 2e8
+#: Arc samples built at a time (about 200 MB of working memory): beyond, the arcs are taken
+#: in blocks along the Z-order of their mid-points, so that a block covers a compact area.
+BLOCK_SAMPLES = 1 << 21
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,11 +81,15 @@ class ArcMap:
     n_arcs: int
 
     def __post_init__(self):
-        lo = self.pixels.min(axis=0) if len(self.pixels) else np.zeros(2, np.int64)
-        hi = self.pixels.max(axis=0) if len(self.pixels) else np.zeros(2, np.int64)
+        px = self.pixels
+        # column by column: numpy reduces an (M, 2) array along axis 0 many times slower
+        lo = np.array([px[:, 0].min(), px[:, 1].min()]) if len(px) else np.zeros(2, np.int64)
+        hi = np.array([px[:, 0].max(), px[:, 1].max()]) if len(px) else np.zeros(2, np.int64)
         object.__setattr__(self, "_lo", lo)
+        object.__setattr__(self, "_hi", hi)
         object.__setattr__(self, "_ny", int(hi[1] - lo[1] + 1))
-        object.__setattr__(self, "_keys", self._key(self.pixels))
+        object.__setattr__(self, "_keys", self._key(px))
+        object.__setattr__(self, "_dense", None)  # votes by key over the whole box, if compact
 
     @property
     def origin(self) -> np.ndarray:
@@ -90,12 +101,23 @@ class ArcMap:
         """(nx, ny): size of the map's bounding box in pixels."""
         if not len(self.pixels):
             return (0, 0)
-        hi = self.pixels.max(axis=0)
-        return (int(hi[0] - self._lo[0] + 1), self._ny)
+        return (int(self._hi[0] - self._lo[0] + 1), self._ny)
 
     def _key(self, idx):
         idx = np.asarray(idx, dtype=np.int64).reshape(-1, 2)
         return (idx[:, 0] - self._lo[0]) * self._ny + (idx[:, 1] - self._lo[1])
+
+    def _votes_of(self, ix, iy) -> np.ndarray:
+        """Votes of pixels given as two index columns (0 where no arc passes)."""
+        if not len(self.pixels):
+            return np.zeros(len(ix), dtype=np.int64)
+        inside = (ix >= self._lo[0]) & (ix <= self._hi[0]) & (iy >= self._lo[1]) & (iy <= self._hi[1])
+        key = (ix - self._lo[0]) * self._ny + (iy - self._lo[1])
+        if self._dense is not None:  # a look-up instead of a binary search
+            return np.where(inside, self._dense[np.where(inside, key, 0)], 0).astype(np.int64)
+        pos = np.searchsorted(self._keys, key)
+        np.minimum(pos, len(self._keys) - 1, out=pos)
+        return np.where(inside & (self._keys[pos] == key), self.votes[pos], 0)
 
     def pixel_of(self, points) -> np.ndarray:
         """Pixel indices (N, 2) of points (N, 2) in metres."""
@@ -109,18 +131,13 @@ class ArcMap:
     def votes_at_pixels(self, pixels) -> np.ndarray:
         """Votes of the given pixel indices (0 where no arc passes)."""
         idx = np.asarray(pixels, dtype=np.int64).reshape(-1, 2)
-        if not len(self.pixels):
-            return np.zeros(len(idx), dtype=np.int64)
-        hi = self.pixels.max(axis=0)
-        inside = np.all((idx >= self._lo) & (idx <= hi), axis=1)
-        key = self._key(idx)
-        pos = np.clip(np.searchsorted(self._keys, key), 0, len(self._keys) - 1)
-        hit = inside & (self._keys[pos] == key)
-        return np.where(hit, self.votes[pos], 0)
+        return self._votes_of(idx[:, 0], idx[:, 1])
 
     def votes_at(self, points) -> np.ndarray:
         """Votes of the pixels that points (N, 2) in metres fall in."""
-        return self.votes_at_pixels(self.pixel_of(points))
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        h = self.pixel_size
+        return self._votes_of(pixel_index(pts[:, 0], h), pixel_index(pts[:, 1], h))
 
     def dense(self) -> np.ndarray:
         """The votes as a dense (nx, ny) int array over the bounding box, [ix - ox, iy - oy]."""
@@ -136,7 +153,7 @@ class ArcMap:
 
 
 def arc_map(readings: Readings, theta0: float | None = None, pixel_size: float = PIXEL_SIZE,
-            with_support: bool = False):
+            with_support: bool = False, max_samples: float = MAX_ARC_SAMPLES):
     """The ultrasonic arc map (UAM) of the readings' echoes [lit; Section 3 of the paper].
 
     Each arc is sampled at most one pixel apart along its length (both ends included),
@@ -156,6 +173,10 @@ def arc_map(readings: Readings, theta0: float | None = None, pixel_size: float =
     with_support : bool
         Also return each echo's support: the largest vote count along its own arc (what
         `directional.arc_support` measures), from the same samples, at almost no cost.
+    max_samples : float
+        Refuse (ValueError) arcs that need more samples than this (default `MAX_ARC_SAMPLES`,
+        about a minute of work). Memory does not grow with it: beyond `BLOCK_SAMPLES`, the
+        arcs are sampled in blocks, and the map holds only the voted pixels.
 
     Returns
     -------
@@ -181,51 +202,140 @@ def arc_map(readings: Readings, theta0: float | None = None, pixel_size: float =
     """
     h = positive(pixel_size, "pixel_size")
     r, theta0 = as_readings(readings, "arc_map", theta0)
-    n_samples = float(np.sum(np.ceil(2 * theta0 * r.range / h) + 1))
-    if n_samples > MAX_ARC_SAMPLES:
+    per_arc = np.ceil(2 * theta0 * r.range / h) + 1
+    n_samples, limit = float(per_arc.sum()), positive(max_samples, "max_samples")
+    if n_samples > limit:
         raise ValueError(
             f"arc_map: the arcs would need {n_samples:.3g} samples (ranges up to "
-            f"{r.range.max():.3g} m at pixel_size {h} m); more than {MAX_ARC_SAMPLES:.0e}. "
-            "Check the range unit, or use larger pixels")
-    # Samples at most one pixel apart: consecutive samples then differ by at most one pixel
-    # index in x and in y, i.e. fall in the same or 8-adjacent pixels (no gaps).
+            f"{r.range.max():.3g} m at pixel_size {h} m), more than max_samples = {limit:.3g} "
+            "(about a minute of work). Check the range unit, use larger pixels, or raise "
+            "max_samples (on the command line --param max_samples=N)")
+    if n_samples <= BLOCK_SAMPLES:
+        uam, support = _one_block(r, theta0, h, with_support)
+    else:
+        uam, support = _in_blocks(r, theta0, h, with_support, per_arc)
+    return (uam, support) if with_support else uam
+
+
+def _arc_pixels(r: Readings, theta0: float, h: float):
+    """(arc, ix, iy) of the samples of the arcs of `r`, at most a pixel apart: consecutive
+    samples then differ by at most one pixel index in x and in y, i.e. fall in the same or
+    8-adjacent pixels (no gaps)."""
     arc_id, _, pts = arc_samples(r.sensor_xy, r.range, r.los, theta0, spacing=h)
     # x and y apart: contiguous 1-D passes are much faster than axis reductions on (m, 2)
-    ix, iy = pixel_index(pts[:, 0], h), pixel_index(pts[:, 1], h)
-    lo = np.array([ix.min(), iy.min()])
-    ny = int(iy.max() - lo[1] + 1)
-    pkey = (ix - lo[0]) * ny + (iy - lo[1])
-    # Each (arc, pixel) once. An arc can leave a pixel and come back (nearly tangent to a
-    # pixel edge), but only briefly: the excursion is a sub-arc whose chord joins two points
-    # of the pixel's boundary (<= sqrt(2) h), so it is at most 2 r asin(h / (sqrt(2) r))
-    # <= 1.58 h long (arcs with r < h hold at most two samples) and holds at most two
-    # samples. After merging runs of equal pixels, a revisit therefore repeats the pixel 2
-    # or 3 places earlier on the same arc: comparing with lags 1, 2, 3 is exact, no sort.
+    return arc_id, pixel_index(pts[:, 0], h), pixel_index(pts[:, 1], h)
+
+
+def _once_per_arc(pkey, arc_id):
+    """The pixel keys with each (arc, pixel) once.
+
+    An arc can leave a pixel and come back (nearly tangent to a pixel edge), but only
+    briefly: the excursion is a sub-arc whose chord joins two points of the pixel's boundary
+    (<= sqrt(2) h), so it is at most 2 r asin(h / (sqrt(2) r)) <= 1.58 h long (arcs with
+    r < h hold at most two samples) and holds at most two samples. After merging runs of
+    equal pixels, a revisit therefore repeats the pixel 2 or 3 places earlier on the same
+    arc: comparing with lags 1, 2, 3 is exact, no sort."""
     keep = np.ones(len(pkey), dtype=bool)
     for lag in (1, 2, 3):
         keep[lag:] &= (pkey[lag:] != pkey[:-lag]) | (arc_id[lag:] != arc_id[:-lag])
         if lag == 1:  # later lags compare against the run-merged sequence
             pkey, arc_id = pkey[keep], arc_id[keep]
             keep = np.ones(len(pkey), dtype=bool)
-    pkey, arc_id = pkey[keep], arc_id[keep]
-    nbins = int(ix.max() - lo[0] + 1) * ny
+    return pkey[keep], arc_id[keep]
+
+
+def _counted(pkey, nbins: int, with_votes: bool = False):
+    """The distinct keys (sorted), how many times each occurs, with `with_votes` that count
+    at every key, and the dense histogram (None if not made): a dense histogram when the keys
+    span a compact range (O(n + bins), already in order), else a sort."""
     if nbins <= 4 * len(pkey) + 1_000_000:
-        # A compact area: count with a dense histogram, O(n + bins), already in key order.
         hist = np.bincount(pkey, minlength=nbins)
-        upk = np.flatnonzero(hist)
-        votes = hist[upk]
-        sample_votes = hist[pkey] if with_support else None
-    else:
-        # A long, thin run: sort the keys instead of allocating the whole bounding box.
-        upk, inverse, votes = np.unique(pkey, return_inverse=True, return_counts=True)
-        sample_votes = votes[inverse] if with_support else None
-    pixels = np.column_stack([upk // ny + lo[0], upk % ny + lo[1]])
-    uam = ArcMap(pixels, votes, h, theta0, len(r))
+        keys = np.flatnonzero(hist)
+        return keys, hist[keys], (hist[pkey] if with_votes else None), hist
+    keys, inverse, votes = np.unique(pkey, return_inverse=True, return_counts=True)
+    return keys, votes, (votes[inverse] if with_votes else None), None
+
+
+def _one_block(r: Readings, theta0: float, h: float, with_support: bool):
+    """The arc map from every sample at once, and the supports from the same samples."""
+    arc_id, ix, iy = _arc_pixels(r, theta0, h)
+    lo = np.array([ix.min(), iy.min()])
+    ny = int(iy.max() - lo[1] + 1)
+    pkey, arc_id = _once_per_arc((ix - lo[0]) * ny + (iy - lo[1]), arc_id)
+    del ix, iy
+    upk, votes, sample_votes, hist = _counted(pkey, int(pkey.max() // ny + 1) * ny, with_support)
+    uam = ArcMap(_pixels(upk, ny, lo), votes, h, theta0, len(r))
+    if hist is not None:  # the same frame as the map's own keys (its box is the samples')
+        object.__setattr__(uam, "_dense", hist.astype(np.int32))
     if not with_support:
-        return uam
+        return uam, None
     # every arc has a sample, and an arc's samples are contiguous
     start = np.flatnonzero(np.r_[True, arc_id[1:] != arc_id[:-1]])
     return uam, np.maximum.reduceat(sample_votes, start).astype(np.int64)
 
 
-__all__ = ["MAX_ARC_SAMPLES", "ArcMap", "arc_map"]
+def _pixels(keys, ny: int, lo) -> np.ndarray:
+    """Pixel indices (ix, iy) of keys (ix - lo_x) ny + (iy - lo_y) >= 0."""
+    px = np.empty((len(keys), 2), dtype=np.int64)
+    if len(keys) and keys[-1] < 2 ** 53:  # floor(k / ny) in floats is exact below 2^53
+        px[:, 0] = keys / ny
+        px[:, 1] = keys - px[:, 0] * ny
+    else:
+        px[:, 0], px[:, 1] = np.divmod(keys, ny)
+    px += lo
+    return px
+
+
+def _in_blocks(r: Readings, theta0: float, h: float, with_support: bool, per_arc):
+    """The same map, the arcs sampled `BLOCK_SAMPLES` at a time along the Z-order of their
+    mid-points: each block's distinct pixels and counts, merged by one sort at the end (the
+    memory: the blocks' distinct pixels, about the map's own size); the supports in a second
+    pass over the same blocks, reading the finished map."""
+    box = arc_bounding_boxes(r.sensor_xy, r.range, r.los, theta0)
+    # the pixel frame of every sample (exact boxes, one pixel of margin for round-off)
+    corner = pixel_index(np.array([[box[:, 0].min(), box[:, 1].min()], [0.0, box[:, 3].max()]]), h)
+    lo = corner[0] - 1
+    ny = int(corner[1, 1] - lo[1] + 2)
+    blocks = _blocks(r, per_arc)
+    keys, counts = [], []
+    for arcs in blocks:
+        arc_id, ix, iy = _arc_pixels(r[arcs], theta0, h)
+        pkey, _ = _once_per_arc((ix - lo[0]) * ny + (iy - lo[1]), arc_id)
+        del arc_id, ix, iy
+        first = int(pkey.min())
+        k, c, _, _ = _counted(pkey - first, int(pkey.max()) - first + 1)
+        keys.append(k + first)
+        counts.append(c.astype(np.int32))
+    upk, votes = _merged(np.concatenate(keys), np.concatenate(counts))
+    del keys, counts
+    uam = ArcMap(_pixels(upk, ny, lo), votes, h, theta0, len(r))
+    if not with_support:
+        return uam, None
+    support = np.zeros(len(r), dtype=np.int64)
+    for arcs in blocks:
+        arc_id, ix, iy = _arc_pixels(r[arcs], theta0, h)
+        start = np.flatnonzero(np.r_[True, arc_id[1:] != arc_id[:-1]])
+        support[arcs] = np.maximum.reduceat(uam._votes_of(ix, iy), start)
+    return uam, support
+
+
+def _blocks(r: Readings, per_arc) -> list:
+    """Index arrays of the arcs, consecutive along the Z-order of the arcs' mid-points, each
+    of at most `BLOCK_SAMPLES` samples (or one arc)."""
+    perm = zorder.order(r.los_points, repeats=False).perm
+    perm = np.arange(len(r)) if perm is None else perm.astype(np.int64)
+    cum = np.cumsum(per_arc[perm])
+    cuts = np.searchsorted(cum, np.arange(BLOCK_SAMPLES, cum[-1], BLOCK_SAMPLES), side="right")
+    return [b for b in np.split(perm, np.unique(cuts)) if len(b)]
+
+
+def _merged(keys, counts):
+    """The distinct keys, sorted, and the sum of the counts of each."""
+    order = np.argsort(keys, kind="stable")
+    keys, counts = keys[order], counts[order]
+    del order
+    start = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    return keys[start], np.add.reduceat(counts.astype(np.int64), start)
+
+
+__all__ = ["MAX_ARC_SAMPLES", "BLOCK_SAMPLES", "ArcMap", "arc_map"]

@@ -27,9 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..facts import PIXEL_SIZE
+from ..grid import pixel_index
 from ..readings import Readings
 from ..validation import positive
-from .arcmap import ArcMap, arc_map
+from .arcmap import BLOCK_SAMPLES, MAX_ARC_SAMPLES, ArcMap, arc_map
 from .arcs import arc_samples, as_readings, beam_of, run_index
 
 #: Default window margin, m [recon]: one pixel for the quantisation of the window's ends
@@ -48,8 +49,8 @@ RELATIVE = "relative"
 SHARE = 0.5
 #: Floor of the relative rule: the reading's own arc and one other, as `TAU`.
 TAU_MIN = 2
-#: Most window samples `directional` builds: as `arcmap.MAX_ARC_SAMPLES`, far more means a
-#: unit error or an absurd window.
+#: Most window samples `doi_samples` builds at once (far more means a unit error or an
+#: absurd window); `directional` builds them in blocks, up to its `max_samples`.
 MAX_DOI_SAMPLES = 5e7
 #: Variants: the directional maximum, or directional non-maximum suppression.
 VARIANTS = ("max", "nms")
@@ -70,6 +71,26 @@ def doi_samples(readings: Readings, theta0: float | None = None, delta: float = 
         The samples s + t u, m.
     """
     theta0 = beam_of(readings, theta0)
+    reading, t, x, y = _window_columns(readings, theta0, delta, step)
+    return reading, t, np.column_stack([x, y])
+
+
+def _window_columns(readings: Readings, theta0: float, delta, step):
+    """`doi_samples` as columns (reading, t, x, y): the same floating-point operations."""
+    t0, t1, step, counts = _window_plan(readings, theta0, delta, step)
+    _refuse_windows(counts, MAX_DOI_SAMPLES, delta, step)
+    counts = counts.astype(np.int64)
+    reading = np.repeat(np.arange(len(counts)), counts)
+    t = np.repeat(t0, counts) + run_index(counts) * np.repeat((t1 - t0) / np.maximum(counts - 1, 1),
+                                                             counts)
+    sx, sy, los = readings.sensor_xy[:, 0], readings.sensor_xy[:, 1], readings.los
+    return (reading, t, np.repeat(sx, counts) + t * np.repeat(np.cos(los), counts),
+            np.repeat(sy, counts) + t * np.repeat(np.sin(los), counts))
+
+
+def _window_plan(readings: Readings, theta0: float, delta, step):
+    """Each reading's window [t0, t1] along its LOS, the step, and its number of samples (as
+    floats: an absurd window must not overflow an integer before it is refused)."""
     delta = float(delta)
     if not (np.isfinite(delta) and delta >= 0):
         raise ValueError(f"delta must be a finite number >= 0 (metres), got {delta!r}")
@@ -77,19 +98,18 @@ def doi_samples(readings: Readings, theta0: float | None = None, delta: float = 
     r = readings.range
     t0 = np.maximum(r - delta, 0.0)
     t1 = r / np.cos(theta0) + delta
-    n_samples = float(np.sum(np.ceil((t1 - t0) / step) + 1))
-    if n_samples > MAX_DOI_SAMPLES:
+    return t0, t1, step, np.ceil((t1 - t0) / step) + 1
+
+
+def _refuse_windows(counts, limit: float, delta, step) -> None:
+    """ValueError when the windows need more than `limit` samples, or one window more than
+    a block: delta is a margin of centimetres."""
+    total = float(np.sum(counts))
+    if not total <= limit or (len(counts) and not counts.max() <= BLOCK_SAMPLES):
         raise ValueError(
             f"directional: delta = {delta!r} m (window margin) with step {step} m would need "
-            f"{n_samples:.3g} window samples, more than {MAX_DOI_SAMPLES:.0e}; delta is a "
-            "margin of centimetres (default 0.02 m)")
-    k = np.ceil((t1 - t0) / step).astype(np.int64)
-    counts = k + 1
-    reading = np.repeat(np.arange(len(r)), counts)
-    j = run_index(counts)
-    t = t0[reading] + j * ((t1 - t0) / np.maximum(k, 1))[reading]
-    points = readings.sensor_xy[reading] + t[:, None] * readings.directions[reading]
-    return reading, t, points
+            f"{total:.3g} window samples (up to {counts.max():.3g} for one reading), more than "
+            f"{limit:.3g}; delta is a margin of centimetres (default 0.02 m)")
 
 
 def _best_in_groups(group, score, tiebreak):
@@ -114,7 +134,7 @@ def _best_in_groups(group, score, tiebreak):
 
 def directional(readings: Readings, theta0: float | None = None, delta: float = DELTA,
                 tau=RELATIVE, pixel_size: float = PIXEL_SIZE, variant: str = "max",
-                share: float = SHARE) -> np.ndarray:
+                share: float = SHARE, max_samples: float = MAX_ARC_SAMPLES) -> np.ndarray:
     """Map points of method 3, directional processing, shape (N, 2), metres.
 
     Paper, Section 3 (after Barshan 2007), with the DOI taken as the line of sight; the
@@ -141,6 +161,12 @@ def directional(readings: Readings, theta0: float | None = None, delta: float = 
         several points (two surfaces at similar range) or none.
     share : float in (0, 1]
         The relative rule's share; default `SHARE` = 0.5 [recon].
+    max_samples : float
+        Refuse (ValueError) a run whose arcs, or whose windows, need more samples than this
+        (default `arcmap.MAX_ARC_SAMPLES`, about a minute of work; on the command line
+        ``--param max_samples=N``). The memory does not grow with it: arcs and windows are
+        sampled in blocks (`arcmap.BLOCK_SAMPLES`), and what is kept is the arc map's voted
+        pixels (1e6 readings of a corridor: 3e7 pixels).
 
     Returns
     -------
@@ -163,13 +189,26 @@ def directional(readings: Readings, theta0: float | None = None, delta: float = 
     if variant not in VARIANTS:
         raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
     r, th = as_readings(readings, "directional", theta0)
-    uam, support = arc_map(r, th, h, with_support=True)
-    reading, pts, v, dist = _windows(r, "directional", uam, th, delta, h)
-    best = _best_in_groups(reading, v, dist) if variant == "max" else _nms(reading, v, dist)
-    need = votes_needed(r, uam, th, RELATIVE if relative else tau_f, share,
-                        support=support)[reading[best]]
-    best = best[v[best] >= need]
-    return pts[best]
+    uam, support = arc_map(r, th, h, with_support=True, max_samples=max_samples)
+    counts = _window_plan(r, th, delta, h / 2)[3]
+    _refuse_windows(counts, positive(max_samples, "max_samples"), delta, h / 2)
+    need = _needed(len(r), RELATIVE if relative else tau_f, share, support)
+    kept = []
+    for block in _reading_blocks(counts):  # readings in input order, windows in blocks
+        part = r if block == slice(0, len(r)) else r[block]
+        reading, x, y, v, dist = _scored_windows(part, uam, th, delta, h)
+        best = _best_in_groups(reading, v, dist) if variant == "max" else _nms(reading, v, dist)
+        best = best[v[best] >= need[block][reading[best]]]
+        kept.append(np.column_stack([x[best], y[best]]))
+    return np.concatenate(kept)
+
+
+def _reading_blocks(counts) -> list:
+    """Slices of consecutive readings whose windows hold at most `BLOCK_SAMPLES` samples."""
+    cum = np.cumsum(counts)
+    cuts = np.searchsorted(cum, np.arange(BLOCK_SAMPLES, cum[-1], BLOCK_SAMPLES), side="right")
+    edges = np.unique(np.r_[0, cuts, len(counts)])
+    return [slice(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
 
 
 def votes_needed(readings: Readings, uam: ArcMap, theta0: float | None = None, tau=RELATIVE,
@@ -179,10 +218,15 @@ def votes_needed(readings: Readings, uam: ArcMap, theta0: float | None = None, t
     (the rule `directional` applies). `support`: the echoes' `arc_support` if known (as
     `arc_map(..., with_support=True)` gives it for the map of these very echoes)."""
     r, th = as_readings(readings, "votes_needed", theta0)
+    if isinstance(tau, str) and support is None:
+        support = arc_support(r, uam, th)
+    return _needed(len(r), tau, share, support)
+
+
+def _needed(n: int, tau, share: float, support) -> np.ndarray:
     if not isinstance(tau, str):
-        return np.full(len(r), float(tau))
-    support = arc_support(r, uam, th) if support is None else np.asarray(support)
-    return np.maximum(TAU_MIN, share * support).astype(float)
+        return np.full(n, float(tau))
+    return np.maximum(TAU_MIN, share * np.asarray(support)).astype(float)
 
 
 def arc_support(readings: Readings, uam: ArcMap, theta0: float | None = None) -> np.ndarray:
@@ -197,13 +241,12 @@ def arc_support(readings: Readings, uam: ArcMap, theta0: float | None = None) ->
     return out
 
 
-def _windows(readings, who, uam, theta0, delta, h):
+def _scored_windows(r: Readings, uam: ArcMap, theta0: float, delta, h: float):
     """Every echo's window samples along its DOI, with the arc map's votes there and their
-    distance from t = r: (reading, points, votes, dist), grouped by reading."""
-    r, theta0 = as_readings(readings, who, theta0)
-    uam = arc_map(r, theta0, h) if uam is None else uam
-    reading, t, pts = doi_samples(r, theta0, delta, step=h / 2)
-    return reading, pts, uam.votes_at(pts), np.abs(t - r.range[reading])
+    distance from t = r: (reading, x, y, votes, dist), grouped by reading."""
+    reading, t, x, y = _window_columns(r, theta0, delta, h / 2)
+    votes = uam._votes_of(pixel_index(x, uam.pixel_size), pixel_index(y, uam.pixel_size))
+    return reading, x, y, votes, np.abs(t - r.range[reading])
 
 
 def window_maxima(readings: Readings, uam: ArcMap | None = None, theta0: float | None = None,
@@ -220,9 +263,11 @@ def window_maxima(readings: Readings, uam: ArcMap | None = None, theta0: float |
     votes : (n,) int array; `directional` keeps the points with votes >= tau
     """
     h = positive(pixel_size, "pixel_size")
-    reading, pts, v, dist = _windows(readings, "window_maxima", uam, theta0, delta, h)
+    r, theta0 = as_readings(readings, "window_maxima", theta0)
+    uam = arc_map(r, theta0, h) if uam is None else uam
+    reading, x, y, v, dist = _scored_windows(r, uam, theta0, delta, h)
     best = _best_in_groups(reading, v, dist)
-    return pts[best], v[best]
+    return np.column_stack([x[best], y[best]]), v[best]
 
 
 def _nms(reading, v, dist):
