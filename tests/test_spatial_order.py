@@ -93,6 +93,20 @@ def test_answers_are_those_of_the_same_tree_asked_in_input_order(workers, d):
     assert ip.dtype == np.int32 and iq.dtype == np.int32
 
 
+def test_trees_in_z_order_change_only_which_of_tied_points_is_named():
+    # integer pixel maps in random order: many nearest neighbours tie
+    rng = np.random.default_rng(9)
+    P, Q = (rng.integers(0, 400, (30_000, 2)).astype(float) for _ in range(2))
+    (dp, ip), (dq, iq) = neighbours.nearest_both(P, Q)
+    for X, Y, dist, idx, (d0, i0) in ((P, Q, dp, ip, today(P, Q)), (Q, P, dq, iq, today(Q, P))):
+        np.testing.assert_array_equal(dist, d0)
+        other = idx != i0
+        assert other.any()  # ties are broken another way ...
+        np.testing.assert_array_equal(np.sqrt(((X - Y[idx]) ** 2).sum(1)), dist)  # ... at equal distance
+    # the tree of one map (ICP, `nearest`) is built as given: the very same indices
+    np.testing.assert_array_equal(neighbours.nearest(P, Q)[1], today(P, Q)[1])
+
+
 def test_a_given_order_changes_nothing():
     P, Q = shuffled_clouds(20_000, 2, seed=7)
     t = neighbours.tree(Q)
@@ -118,7 +132,7 @@ def test_k_nearest_follow_the_order_too():
 def test_many_copies_of_one_point_make_a_tree_of_distinct_points():
     X = np.r_[np.zeros((100_000, 3)), np.eye(3)]
     t = neighbours.tree(X)
-    assert t.distinct.tolist() == [0, 100_000, 100_001, 100_002]
+    assert t.held.tolist() == [0, 100_000, 100_001, 100_002]
     assert t.kdtree.n == 4  # the copies are not in the tree
     e = metrics.compare(X, X[::-1].copy())
     assert e.hausdorff == 0 and e.e_mean == 0 and len(e.d_p) == len(X)

@@ -76,6 +76,8 @@ LEAF = 16
 ORDER_MIN = 4096
 #: Query points asked at a time along the Z-order curve (one gathered block, 6 MB in 3-D).
 BLOCK = 1 << 18
+#: Largest map `nearest_both` copies in Z-order for its tree (64 MiB: 2.8e6 3-D points).
+COPY_BYTES = 1 << 26
 #: Both trees of `nearest_both` are built at once, on two threads, for maps of this size.
 _PARALLEL_MIN, _PARALLEL_MAX = 20_000, 1 << 21
 #: Bytes per point of a pykdtree tree beyond its permutation (its nodes: 7-10 measured on
@@ -146,23 +148,29 @@ def _reserve(nbytes: float, what: str) -> None:
 class Tree:
     """A KD-tree of `points` built at the power-of-two scale 2^`exponent` (`query` rebuilds it
     at a common scale when query points would overflow at this one). `order`: the points'
-    `zorder.Order`, if known (only its `distinct` is used: which points the tree holds)."""
+    `zorder.Order`, if known. `along`: build the tree on a copy of the points in that order
+    (faster to build and to query; see `nearest_both`), for maps of `ORDER_MIN` points up to
+    `COPY_BYTES`."""
 
     def __init__(self, points, workers: int = -1, exponent: int | None = None, span=None,
-                 order: Order | None = None):
+                 order: Order | None = None, along: bool = False):
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         self.workers = workers
         self.span = _Span(self.points) if span is None else span
         if order is None and len(self.points) > LEAF:
             order = zorder.order(self.points)
-        #: Indices of the distinct points the tree holds (None: all the points, as given).
-        self.distinct = None if order is None else order.distinct
+        #: The caller's indices of the points the tree holds, in the tree's order (None: all
+        #: the points, as given): the distinct points, or all of them along the Z-order.
+        self.held = None if order is None else order.distinct
+        if (along and order is not None and self.held is None and order.perm is not None
+                and ORDER_MIN <= len(self.points) and self.points.nbytes <= COPY_BYTES):
+            self.held = order.perm
         self._build(_exponent(self.span) if exponent is None else int(exponent))
 
     def _build(self, exponent: int) -> None:
         self.exponent = exponent
         self.scaled = _scaled(self.points, exponent)
-        self.kdtree = _build(self.scaled if self.distinct is None else self.scaled[self.distinct],
+        self.kdtree = _build(self.scaled if self.held is None else self.scaled[self.held],
                              self.workers)
         self._ball = self._full = None
 
@@ -185,8 +193,8 @@ class Tree:
     def for_k(self, k: int):
         """The tree that answers k neighbours, and the map from its indices to the points'
         (None: the same): the distinct points for k = 1, all of them for k > 1."""
-        if k == 1 or self.distinct is None:
-            return self.kdtree, self.distinct
+        if k == 1 or self.held is None or len(self.held) == len(self.points):
+            return self.kdtree, self.held
         if self._full is None:
             self._full = _build(self.scaled, self.workers)
         return self._full, None
@@ -337,7 +345,9 @@ def _order_of(points) -> Order | None:
 
 def nearest_both(P, Q, workers: int = -1):
     """(d_p, nn_p), (d_q, nn_q): both directions at one common scale, each map sorted once
-    (its Z-order serves its queries and its tree's repeat check)."""
+    (its Z-order serves its queries, its tree's repeat check and, for maps of up to
+    `COPY_BYTES`, its tree, built on a copy in that order: then the tree's structure is the
+    same, so are the distances, and an index may name another of several tied points)."""
     P = np.ascontiguousarray(P, dtype=np.float64)
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     sp, sq = _Span(P), _Span(Q)
@@ -346,14 +356,15 @@ def nearest_both(P, Q, workers: int = -1):
     if (_PARALLEL_MIN <= min(len(P), len(Q)) and max(len(P), len(Q)) <= _PARALLEL_MAX
             and workers != 1 and (os.cpu_count() or 1) > 1 and not _address_limited()):
         with ThreadPoolExecutor(2) as pool:  # both builders release the GIL
-            tree_q, tree_p = pool.map(lambda a: Tree(a[0], workers, e, a[1], a[2]),
+            tree_q, tree_p = pool.map(lambda a: Tree(a[0], workers, e, a[1], a[2], along=True),
                                       ((Q, sq, oq), (P, sp, op)))
         return (query(tree_q, P, workers, span=sp, order=op),
                 query(tree_p, Q, workers, span=sq, order=oq))
     # one tree at a time, each freed after its queries (large maps, or a memory limit)
-    near_p = query(Tree(Q, workers, e, sq, oq), P, workers, span=sp, order=op)
-    op = op if op is None else op._replace(perm=None)  # only its repeat check is left to use
-    return near_p, query(Tree(P, workers, e, sp, op), Q, workers, span=sq, order=oq)
+    near_p = query(Tree(Q, workers, e, sq, oq, along=True), P, workers, span=sp, order=op)
+    if op is not None and P.nbytes > COPY_BYTES:  # its tree will not be sorted: free the order
+        op = op._replace(perm=None)
+    return near_p, query(Tree(P, workers, e, sp, op, along=True), Q, workers, span=sq, order=oq)
 
 
 __all__ = ["LEAF", "ORDER_MIN", "BLOCK", "Tree", "tree", "order", "query", "nearest",
