@@ -90,3 +90,19 @@ def test_blocks_do_not_depend_on_the_order_of_the_readings(small_blocks):
     np.testing.assert_array_equal(rows(directional(r[perm])), rows(directional(r)))
     # ATM computes each crossing from the pair's first arc: equal to round-off
     np.testing.assert_allclose(rows(atm(r[perm])), rows(atm(r)), atol=1e-9)
+
+
+@pytest.mark.parametrize("packed", [True, False])
+def test_both_sorts_of_the_crossings_are_lexsort(packed):
+    crossings = importlib.import_module("tofmap.mapping.crossings")
+    rng = np.random.default_rng(6)
+    arc, alpha = rng.integers(0, 300, 20_000), rng.uniform(-0.2, 0.2, 20_000)
+    alpha[::3] = alpha[0]  # exact ties
+    alpha[1::5] = np.nextafter(alpha[1::5], 1.0)  # closer than any quantum
+    if packed:
+        order = crossings.sort_by_arc(300, arc, alpha)
+    else:
+        order = crossings._sort_by_arc_indexed(300, arc, alpha, alpha.min(), alpha.max())
+    ref = np.lexsort((alpha, arc))
+    np.testing.assert_array_equal(arc[order], arc[ref])
+    np.testing.assert_array_equal(alpha[order], alpha[ref])

@@ -70,8 +70,9 @@ def _spread(d: int, width: int) -> np.ndarray:
 def _keys(points, shift: int) -> np.ndarray:
     """Each point's key: its Z-order cell in the high bits, its index in the low `shift`.
 
-    The coordinates are quantised to `bits` bits each on the bounding box; the top `width`
-    bits of every axis are interleaved by one table look-up (a Z-order of up to 2^(d width)
+    The coordinates are quantised to `bits` bits each on the bounding box, in cubic cells
+    (one scale for every axis: a long thin map is cut along its length, so that a run of
+    keys stays a compact piece of it); the top `width` bits of every axis are interleaved by one table look-up (a Z-order of up to 2^(d width)
     cells), the rest follow axis by axis inside the cell (a cell holds few points, so their
     order there matters little, and the key keeps every bit for the exact repeat check).
     """
@@ -88,7 +89,7 @@ def _keys(points, shift: int) -> np.ndarray:
     base = lo * 0.5 if halve else lo
     with np.errstate(divide="ignore", over="ignore"):
         ext = (hi * 0.5 - lo * 0.5) if halve else (hi - lo)
-        scale = top / np.where(ext > 0, ext, np.inf)
+        scale = np.full(d, top / ext.max() if ext.max() > 0 else 0.0)
     scale[~np.isfinite(scale)] = 0.0
     keys = np.empty(n, dtype=np.uint64)
     low_mask, u = np.uint64((1 << low) - 1), np.uint64

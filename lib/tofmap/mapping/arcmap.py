@@ -115,7 +115,15 @@ class ArcMap:
         key = (ix - self._lo[0]) * self._ny + (iy - self._lo[1])
         if self._dense is not None:  # a look-up instead of a binary search
             return np.where(inside, self._dense[np.where(inside, key, 0)], 0).astype(np.int64)
-        pos = np.searchsorted(self._keys, key)
+        key = np.where(inside, key, key[inside][0] if inside.any() else 0)
+        k0, k1 = int(key.min()), int(key.max())
+        a, b = np.searchsorted(self._keys, [k0, k1 + 1])
+        if k1 - k0 < 4 * len(key) + (1 << 20):
+            # points in a compact area (a block of a run): a table of the votes there
+            table = np.zeros(k1 - k0 + 1, dtype=np.int64)
+            table[self._keys[a:b] - k0] = self.votes[a:b]
+            return np.where(inside, table[key - k0], 0)
+        pos = np.searchsorted(self._keys[a:b], key) + a
         np.minimum(pos, len(self._keys) - 1, out=pos)
         return np.where(inside & (self._keys[pos] == key), self.votes[pos], 0)
 

@@ -146,19 +146,26 @@ def exact_angles(x: Crossings, max_exact: float | None = None):
             raise x.too_many(held, limit)
         arcs.append(arc.astype(small))
         alphas.append(alpha)
+    # one array at a time, each list freed once joined: the peak stays near 30 bytes a crossing
     arc = np.concatenate(arcs) if arcs else np.zeros(0, small)
+    del arcs
     alpha = np.concatenate(alphas) if alphas else np.zeros(0)
+    del alphas
     order = sort_by_arc(len(x), arc, alpha)
-    return arc[order].astype(np.int64), alpha[order]
+    alpha = alpha[order]
+    arc = arc[order]
+    del order
+    return arc.astype(np.int64), alpha
 
 
 def sort_by_arc(n: int, arc, alpha) -> np.ndarray:
     """The order that sorts crossings by arc, then by angle: that of `np.lexsort((alpha, arc))`
     up to the order of equal values, about three times faster.
 
-    One int64 key per crossing, the arc in the high bits and the angle quantised
-    monotonically (floor of an increasing affine map) in the low ones, orders everything but
-    angles that share a quantum; those runs of equal keys are then sorted by the exact angle.
+    One 64-bit key per crossing, the arc in the high bits, the angle quantised monotonically
+    (floor of an increasing affine map) in the middle and the crossing's own index in the low
+    bits, sorted in place (no index array beside it); keys that share arc and quantum are then
+    sorted by the exact angle. Built in chunks, so the memory is the key, 8 bytes a crossing.
 
     Examples
     --------
@@ -172,17 +179,41 @@ def sort_by_arc(n: int, arc, alpha) -> np.ndarray:
     if m == 0:
         return np.zeros(0, dtype=np.int64)
     lo, hi = float(alpha.min()), float(alpha.max())
+    arc_bits, idx_bits = max(int(n - 1).bit_length(), 1), max(int(m - 1).bit_length(), 1)
     # at most 52 bits, so that the largest quantum is exact in a float and cannot carry
+    bits = min(63 - arc_bits - idx_bits, 52)
+    if bits < 8:  # too many arcs and crossings to pack: an index array beside the keys
+        return _sort_by_arc_indexed(n, arc, alpha, lo, hi)
+    top = float(2 ** bits - 1)
+    scale = top / (hi - lo) if hi > lo else 0.0
+    key = np.empty(m, dtype=np.int64)
+    for s in range(0, m, 1 << 20):
+        a, q = arc[s:s + (1 << 20)].astype(np.int64), alpha[s:s + (1 << 20)] - lo
+        q *= scale
+        np.floor(q, out=q)
+        np.clip(q, 0, top, out=q)
+        key[s:s + len(a)] = ((a << bits | q.astype(np.int64)) << idx_bits) | np.arange(s, s + len(a))
+    key.sort()
+    order = key & ((1 << idx_bits) - 1)
+    key >>= idx_bits
+    return _exact_ties(key, order, alpha)
+
+
+def _sort_by_arc_indexed(n, arc, alpha, lo, hi) -> np.ndarray:
     bits = min(62 - max(int(n - 1).bit_length(), 1), 52)
     top = float(2 ** bits - 1)
     scale = top / (hi - lo) if hi > lo else 0.0
     q = np.clip(np.floor((alpha - lo) * scale), 0, top).astype(np.int64)
     key = (arc.astype(np.int64) << bits) | q
     order = np.argsort(key)
-    k = key[order]
+    return _exact_ties(key[order], order, alpha)
+
+
+def _exact_ties(k, order, alpha) -> np.ndarray:
+    """`order` (by the sorted keys `k`) with every run of equal keys sorted by the exact angle."""
     tied = k[1:] == k[:-1]
     if tied.any():
-        inrun = np.zeros(m, bool)
+        inrun = np.zeros(len(k), bool)
         inrun[1:] |= tied
         inrun[:-1] |= tied
         pos = np.flatnonzero(inrun)
