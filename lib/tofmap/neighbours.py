@@ -16,11 +16,18 @@ refused (ValueError), as is a nearest distance beyond the largest float64 (1.8e3
 in the safe range (every nonzero |x| within [2^-459, 2^500)) take the unscaled path.
 
 Fast on random-order maps. The queries are asked along a Z-order curve (`zorder`, in blocks
-of `BLOCK` points), so that consecutive queries find the same tree nodes in cache; the trees
-themselves are built on the points as given. Each query's answer does not depend on when it
-is asked, so distances and indices are exactly those of the same queries asked in input
-order. Its cost: one sort of each query map (8 bytes a point while sorting, then 4 bytes a
-point of permutation; the points are never copied) and one block of gathered queries.
+of `BLOCK` points), so that consecutive queries find the same tree nodes in cache. Each
+query's answer does not depend on when it is asked. The tree of one map (`tree`, used by ICP
+and `nearest`) is built on the points as given, so its distances and indices are exactly
+those of the same queries asked in input order. The two trees of `nearest_both` (`compare`)
+are built on each map's copy in Z-order when it takes at most `COPY_BYTES`: a KD-tree's
+splits depend on the points, not on their order, so the tree and every distance are the same;
+only which of several tied nearest points an index names may change. Maps already sorted
+(as `grid.pixelize` returns them) keep their order, and their trees are those of before.
+The cost, measured against the points' own size (8 d bytes a point): one sort of each map
+(8 bytes a point while sorting, then 4 bytes a point of permutation), one gathered block of
+queries, and for `nearest_both` the Z-ordered copies, at most `COPY_BYTES` each: bounded
+whatever the size of the maps (at 1e7 points, 4 bytes a point beyond the trees).
 
 Repeated points. A point given more than `zorder.REPEATS` (16) times would make a tree leaf
 that cannot be split, and every query reaching it would scan all the copies (1e5 copies of
