@@ -2,18 +2,23 @@
 
 Four sections, each a table of medians over repeated runs and the ratios between them:
 
-1. criteria: `tofmap.metrics.compare` (all criteria, eqs. 2-6) against the bare floor (two
+1. criteria: `tofmap.metrics.compare` (all criteria, eqs. 2-6) against pykdtree called
+   directly (two trees, two queries: the engine before its spatial order), the bare floor (two
    scipy cKDTree builds and queries), point-cloud-utils (chamfer_distance + hausdorff_distance),
    Open3D (t.geometry.PointCloud.compute_metrics, Chamfer + Hausdorff) and two
-   scipy.spatial.distance.directed_hausdorff calls, on overlapping 2-D pixel maps and 3-D clouds
-   of 1e4, 1e5 and 1e6 points per side. Every tool's value is checked against ours before it is
-   timed (Chamfer = 2 E_mean), and ours against a brute-force computation on a subsample.
+   scipy.spatial.distance.directed_hausdorff calls, on overlapping 2-D pixel maps (sorted, as
+   `grid.pixelize` returns them, and shuffled) and 3-D clouds in random order (a room's
+   surfaces; uniform in a cube) of 1e4, 1e5 and 1e6 points per side. Every tool's value is
+   checked against ours before it is timed (Chamfer = 2 E_mean), ours against the engine
+   before (distances, indices and every criterion, bit for bit) and against a brute-force
+   computation on a subsample.
 2. methods: point marking, ATM and DM on 1e3, 1e4 and 1e5 readings of a long wall-following
    run (a corridor ray cast, `workloads.corridor_readings`), with the growth per 10 x and per
    doubling.
 3. large inputs (`large.py`), each in its own process for its peak memory: ATM on a robot
    standing still (the README's 40,000-reading file, and with odometry jitter), ATM on the
-   1e5-reading corridor, `tofmap.io.read_map` on 1e6- and 1e7-point CSV maps.
+   1e5-reading corridor, ATM and DM on 1e6 corridor readings, compare's memory on two 1e7-point
+   clouds against pykdtree's, `tofmap.io.read_map` on 1e6- and 1e7-point CSV maps.
 4. the reproduction: data generation and each notebook executed into a temporary copy.
 
 The anchors (pykdtree, point-cloud-utils, Open3D) are optional extras
@@ -46,7 +51,8 @@ sys.path.insert(0, str(ROOT / "lib"))
 from tofmap import metrics, neighbours  # noqa: E402
 
 from report import RESULTS, fmt_t, table, target, timed  # noqa: E402
-from workloads import clouds, corridor_readings, pixel_maps  # noqa: E402
+from workloads import (clouds, corridor_readings, pixel_maps, shuffled,  # noqa: E402
+                       uniform_clouds)
 
 
 # -- helpers ------------------------------------------------------------------------------
@@ -93,32 +99,70 @@ def brute_subsample(P, Q, e, rng, k=1000, chunk=200_000):
 
 # -- section 1: criteria ------------------------------------------------------------------
 
-def bench_criteria(sizes, pcu, o3d, dh_max):
+#: (map, order, dimension, the maps of n points a side, the sizes it runs at)
+WORKLOADS = [
+    ("2-D pixel map", "sorted", 2, pixel_maps, None),  # as grid.pixelize returns them
+    ("2-D pixel map", "random", 2, lambda n: shuffled(*pixel_maps(n)), None),
+    ("3-D room", "random", 3, clouds, None),
+    ("3-D uniform", "random", 3, uniform_clouds, (100_000, 1_000_000)),
+]
+
+
+def today(P, Q):
+    """The engine before the spatial order: a pykdtree tree of each map as given (leaf size
+    16), the other map asked in input order. This is also pykdtree called directly."""
+    from pykdtree.kdtree import KDTree
+    return KDTree(Q, leafsize=16).query(P), KDTree(P, leafsize=16).query(Q)
+
+
+def same_criteria(e, d_p, d_q) -> bool:
+    """Every criterion of `e` bit-identical to those derived from the distances d_p, d_q."""
+    ref = metrics.MapErrors.from_distances(d_p, d_q)
+    tau = float(np.median(d_p))
+    return (e.as_dict() == ref.as_dict() and e.f_score(tau) == ref.f_score(tau)
+            and all(e.partial_hausdorff(f) == ref.partial_hausdorff(f) for f in (0.5, 0.9)))
+
+
+def bench_criteria(sizes, pcu, o3d, pyk, dh_max):
     print("## 1. Criteria: all of eqs. (2)-(6) for one pair of maps\n")
-    print("compare = tofmap.metrics.compare (every criterion, both distance arrays);")
-    print("floor = two scipy cKDTree(…).query(…, workers=-1); pcu = chamfer_distance + "
-          "hausdorff_distance; o3d = compute_metrics(Chamfer, Hausdorff) on float32 tensors;")
-    print("2 x dh = scipy directed_hausdorff both ways. Ratios: tool time / compare time.\n")
-    rows, checks = [], []
+    print("compare = tofmap.metrics.compare (every criterion, both distance arrays); pykdtree = "
+          "pykdtree called directly (two trees, two queries: also the engine before the "
+          "spatial order); floor = two scipy cKDTree(...).query(..., workers=-1); pcu = "
+          "chamfer_distance + hausdorff_distance; o3d = compute_metrics(Chamfer, Hausdorff) on "
+          "float32 tensors; 2 x dh = scipy directed_hausdorff both ways. Ratios: tool time / "
+          "compare time. Order: sorted = as grid.pixelize returns a map, random = shuffled.\n")
+    rows, checks, exact = [], [], True
     rng = np.random.default_rng(42)
-    for dim in (2, 3):
-        for n in sizes:
-            P, Q = pixel_maps(n) if dim == 2 else clouds(n)
-            Pf, Qf = P.astype(np.float64), Q.astype(np.float64)
+    for label, order, dim, make, only in WORKLOADS:
+        for n in (s for s in sizes if only is None or s in only):
+            P, Q = make(n)
+            Pf, Qf = np.ascontiguousarray(P, np.float64), np.ascontiguousarray(Q, np.float64)
             P3 = Pf if dim == 3 else np.column_stack([Pf, np.zeros(len(Pf))])
             Q3 = Qf if dim == 3 else np.column_stack([Qf, np.zeros(len(Qf))])
             rep = 5 if n <= 100_000 else 3
             e = metrics.compare(P, Q)
             chamfer, H = e.mean_pq + e.mean_qp, e.hausdorff
-            # exactness: against cKDTree's answer (bit for bit) and brute force on a subsample
+            # exactness: today's engine (distances, indices, every criterion), cKDTree's
+            # distances, and brute force on a subsample
+            if pyk is not None:
+                (dp0, ip0), (dq0, iq0) = today(Pf, Qf)
+                same_d = np.array_equal(dp0, e.d_p) and np.array_equal(dq0, e.d_q)
+                same_i = np.array_equal(ip0, e.nn_p) and np.array_equal(iq0, e.nn_q)
+                same_c = same_criteria(e, dp0, dq0)
+                exact &= same_d and same_i and same_c
+                vs_today = " / ".join("yes" if ok else "NO" for ok in (same_d, same_i, same_c))
+            else:
+                vs_today, exact = "pykdtree n/a", None
             ck_p = cKDTree(Qf).query(Pf, workers=-1)[0]
             ck_q = cKDTree(Pf).query(Qf, workers=-1)[0]
             bitexact = np.array_equal(ck_p, e.d_p) and np.array_equal(ck_q, e.d_q)
             brute = brute_subsample(Pf, Qf, e, rng)
-            checks.append((f"{dim}-D {n:.0e}", len(P), len(Q), "yes" if bitexact else "NO",
-                           f"{brute:.1e}"))
+            checks.append((label, order, f"{n:.0e}", vs_today, "yes" if bitexact else "NO",
+                           f"{brute:.1e}", e.nn_p.dtype.name))
             t = {}
             t["compare"], _ = timed(lambda: metrics.compare(P, Q), rep)
+            if pyk is not None:
+                t["pykdtree"], _ = timed(lambda: today(Pf, Qf), rep)
 
             def floor():
                 return (cKDTree(Qf).query(Pf, workers=-1)[0], cKDTree(Pf).query(Qf, workers=-1)[0])
@@ -145,41 +189,50 @@ def bench_criteria(sizes, pcu, o3d, dh_max):
                 ok = np.isclose(c, chamfer, rtol=1e-4) and np.isclose(h, H, rtol=1e-4, atol=1e-4)
                 vals["o3d"] = ok
                 t["o3d"] = timed(run_o3d, rep)[0] if ok else None
+            t["dh"] = None
             if n <= dh_max[dim]:
                 def run_dh():
                     return max(directed_hausdorff(Pf, Qf)[0], directed_hausdorff(Qf, Pf)[0])
                 tt, h = timed(run_dh, 1 if n >= 100_000 else 3)
                 vals["dh"] = h == H
                 t["dh"] = tt if h == H else None
-            else:
-                t["dh"] = None
             r = {k: (v / t["compare"] if v else None) for k, v in t.items()}
-            rows.append((f"{dim}-D", f"{n:.0e}", fmt_t(t["compare"]), fmt_t(t["floor"]),
-                         fmt_t(t.get("pcu")), fmt_t(t.get("o3d")), fmt_t(t["dh"]),
-                         *(f"{r[k]:.2f}" if r.get(k) else "n/a" for k in ("floor", "pcu", "o3d", "dh")),
+            rows.append((label, order, f"{n:.0e}", *(fmt_t(t.get(k)) for k in
+                         ("compare", "pykdtree", "floor", "pcu", "o3d", "dh")),
+                         *(f"{r[k]:.2f}" if r.get(k) else "n/a"
+                           for k in ("pykdtree", "floor", "pcu", "o3d", "dh")),
                          " ".join(f"{k}:{'ok' if v else 'MISMATCH'}" for k, v in vals.items())))
-            if dim == 3 and n == 1_000_000:
-                if r.get("o3d"):
-                    target("compare <= 1.0 x Open3D Chamfer+Hausdorff, 3-D 1e6",
-                           f"o3d/compare = {r['o3d']:.2f}", r["o3d"] >= 1.0)
-                else:
-                    target("compare <= 1.0 x Open3D Chamfer+Hausdorff, 3-D 1e6", "Open3D n/a", None)
-                if r.get("pcu"):
-                    target("compare >= 1.3 x faster than pcu chamfer+hausdorff, 3-D 1e6",
-                           f"pcu/compare = {r['pcu']:.2f}", r["pcu"] >= 1.3)
-                else:
-                    target("compare >= 1.3 x faster than pcu chamfer+hausdorff, 3-D 1e6", "pcu n/a", None)
-            if dim == 2 and n == 100_000:
-                target("compare >= 30 x faster than 2 x directed_hausdorff, 2-D 1e5 pixel maps",
-                       f"dh/compare = {r['dh']:.1f}" if r.get("dh") else "n/a",
-                       (r["dh"] >= 30) if r.get("dh") else None)
-            print(f"  done {dim}-D {n:.0e}: compare {fmt_t(t['compare'])}", flush=True)
+            criteria_targets(label, order, dim, n, r)
+            print(f"  done {label} ({order}) {n:.0e}: compare {fmt_t(t['compare'])}", flush=True)
+    target("every criterion, d_p, d_q, nn_p, nn_q bit-identical to today's engine, every "
+           "workload above", "all identical" if exact else ("n/a" if exact is None else
+                                                            "DIFFERENT (see the table)"), exact)
     print()
-    table(["map", "n/side", "compare", "floor", "pcu", "o3d", "2 x dh",
-           "floor/c", "pcu/c", "o3d/c", "dh/c", "values vs ours"], rows)
-    print("Exactness: compare's d_p, d_q against cKDTree's (bit for bit) and against brute force "
+    table(["map", "order", "n/side", "compare", "pykdtree", "floor", "pcu", "o3d", "2 x dh",
+           "pyk/c", "floor/c", "pcu/c", "o3d/c", "dh/c", "values vs ours"], rows)
+    print("Exactness: compare against today's engine (pykdtree trees of the maps as given, "
+          "queried in input order): distances d_p, d_q / indices nn_p, nn_q / every criterion "
+          "(bit for bit); its distances against cKDTree's (bit for bit) and against brute force "
           "(cdist) on 1000 sampled points each way (max relative difference):\n")
-    table(["map", "n(P)", "n(Q)", "bit-identical to cKDTree", "brute force max rel diff"], checks)
+    table(["map", "order", "n/side", "today's: d / nn / criteria", "cKDTree", "brute force",
+           "index type"], checks)
+
+
+def criteria_targets(label, order, dim, n, r):
+    """The speed targets of the criteria, from the ratios of one row."""
+    def ratio(key, name, limit, text):
+        ok = (r[key] >= limit) if r.get(key) else None
+        target(name, f"{text} = {r[key]:.2f}" if r.get(key) else f"{key} n/a", ok)
+    if dim == 3 and n == 1_000_000 and order == "random":
+        ratio("pykdtree", f"compare <= 0.5 x pykdtree called directly, {label} 1e6, random order",
+              2.0, "pykdtree/compare")
+        ratio("o3d", f"compare <= 0.4 x Open3D Chamfer+Hausdorff, {label} 1e6, random order",
+              2.5, "o3d/compare")
+        ratio("pcu", f"pcu chamfer+hausdorff >= 3 x slower than compare, {label} 1e6, random order",
+              3.0, "pcu/compare")
+    if dim == 2 and n == 100_000:
+        ratio("dh", f"compare >= 30 x faster than 2 x directed_hausdorff, 2-D 1e5 pixel maps, "
+              f"{order}", 30.0, "dh/compare")
 
 
 # -- section 2: methods -------------------------------------------------------------------
@@ -330,7 +383,7 @@ def main(argv=None):
           f"{_dist_version('point-cloud-utils') or 'n/a'}; open3d {version(o3d) or 'n/a'}\n")
     if "criteria" in sections:
         sizes = (10_000, 100_000) if args.quick else (10_000, 100_000, 1_000_000)
-        bench_criteria(sizes, pcu, o3d, dh_max={2: 100_000, 3: 10_000})
+        bench_criteria(sizes, pcu, o3d, pyk, dh_max={2: 100_000, 3: 10_000})
     if "methods" in sections:
         bench_methods((1_000, 10_000) if args.quick else (1_000, 10_000, 100_000))
     if "large" in sections:

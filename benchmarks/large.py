@@ -5,7 +5,11 @@
   (`tofmap map still.csv --method atm --out m.csv`); and the same robot with 1 mm of odometry
   jitter, where no two arcs share a centre and the pairs grow with the square of the readings
   (exact and binned medians; refused up front beyond the limits of `tofmap.mapping.crossings`).
-- ATM on the 1e5-reading corridor run of section 2, for its peak memory.
+- ATM on the 1e5-reading corridor run of section 2, for its peak memory; ATM and DM on 1e6
+  readings of the same corridor.
+- `metrics.compare` on two 1e7-point 3-D clouds in random order against pykdtree's two trees
+  and queries called directly: the memory each holds beyond the data (peak resident memory
+  less the resident memory with the data made).
 - `tofmap.io.read_map` on a 1e6- and a 1e7-point CSV map.
 """
 from __future__ import annotations
@@ -22,15 +26,41 @@ ROOT = Path(__file__).resolve().parents[1]
 READ_TIMEOUT, READ_CAP = 120, 4 * 10 ** 9
 
 # A child that times one call and prints the seconds (its peak memory comes from os.wait4).
-_ATM_CORRIDOR = """
+_CORRIDOR = """
 import sys, time
 sys.path.insert(0, "benchmarks")
 from workloads import corridor_readings
-from tofmap.mapping import atm
+from tofmap.mapping import {method} as method
 r = corridor_readings({n})
 t0 = time.perf_counter()
-m = atm(r)
+m = method(r)
 print(time.perf_counter() - t0, len(m))
+"""
+# The memory beyond the data: VmHWM is reset to the current resident size (clear_refs 5)
+# once the clouds exist, so the peak printed is what the call itself added.
+_MEMORY = """
+import sys, time
+import numpy as np
+sys.path.insert(0, "benchmarks")
+from workloads import uniform_clouds
+from tofmap import metrics
+from pykdtree.kdtree import KDTree
+P, Q = uniform_clouds({n})
+if {bare}:  # memory does not depend on the order: sorted along x, pykdtree's queries are quick
+    P, Q = P[np.argsort(P[:, 0])], Q[np.argsort(Q[:, 0])]
+def kb(key):
+    for line in open("/proc/self/status"):
+        if line.startswith(key):
+            return int(line.split()[1]) * 1024
+open("/proc/self/clear_refs", "w").write("5")
+base = kb("VmRSS")
+t0 = time.perf_counter()
+if {bare}:
+    d_p, nn_p = KDTree(Q, leafsize=16).query(P)
+    d_q, nn_q = KDTree(P, leafsize=16).query(Q)
+else:
+    e = metrics.compare(P, Q)
+print(time.perf_counter() - t0, kb("VmHWM") - base)
 """
 _READ = """
 import time
@@ -83,10 +113,36 @@ def bench_large(quick: bool = False):
             rows.append((f"the same with 1 mm odometry jitter ({n_jit} readings), median={median}",
                          fmt_t(dt), fmt_b(peak), _outcome(rc, out, err)))
         n_corr = 10_000 if quick else 100_000
-        dt, rc, peak, out, err = measured(_ATM_CORRIDOR.format(n=n_corr), cwd=ROOT)
+        dt, rc, peak, out, err = measured(_CORRIDOR.format(method="atm", n=n_corr), cwd=ROOT)
         atm_t = _seconds(rc, out)
         rows.append((f"ATM on the {n_corr:.0e}-reading corridor run (atm() alone: {fmt_t(atm_t)})",
                      fmt_t(dt), fmt_b(peak), _outcome(rc, out, err, "map points")))
+        n_big = 100_000 if quick else 1_000_000
+        for name, key in (("ATM", "atm"), ("DM", "directional")):
+            dt, rc, peak, out, err = measured(_CORRIDOR.format(method=key, n=n_big), cwd=ROOT)
+            t_m = _seconds(rc, out)
+            rows.append((f"{name} on {n_big:.0e} corridor readings ({key}() alone: {fmt_t(t_m)})",
+                         fmt_t(dt), fmt_b(peak), _outcome(rc, out, err, "map points")))
+            target(f"{name} maps {n_big:.0e} corridor readings under 4 GB (peak, readings included)",
+                   f"{fmt_b(peak)}, {fmt_t(t_m)}" if rc == 0 else _outcome(rc, out, err),
+                   rc == 0 and peak is not None and peak < 4e9)
+        n_mem = 1_000_000 if quick else 10_000_000
+        used = {}
+        for bare in (True, False):
+            dt, rc, peak, out, err = measured(_MEMORY.format(n=n_mem, bare=bare), cwd=ROOT)
+            used[bare] = int(out.split()[1]) if rc == 0 else None
+            what = "pykdtree called directly (two trees, two queries)" if bare else "metrics.compare"
+            rows.append((f"{what}, two {n_mem:.0e}-point 3-D clouds: memory beyond the data",
+                         fmt_t(_seconds(rc, out)), fmt_b(used[bare]), _outcome(rc, out, err) if rc
+                         else f"{used[bare] / n_mem / 2:.1f} bytes a point"))
+        ok = None if None in used.values() else used[False] <= 1.2 * used[True]
+        if quick:  # the target is at 1e7 points (below 64 MiB a map, compare copies it in Z-order)
+            target("compare's memory beyond the data <= 1.2 x pykdtree's trees', 3-D 1e7",
+                   "not in --quick", None)
+        else:
+            target(f"compare's memory beyond the data <= 1.2 x pykdtree's trees', 3-D {n_mem:.0e}",
+                   f"{fmt_b(used[False])} vs {fmt_b(used[True])} = "
+                   f"{used[False] / used[True]:.2f} x" if ok is not None else "n/a", ok)
         for n in ((1_000_000,) if quick else (1_000_000, 10_000_000)):
             path = tmp / f"map_{n:.0e}.csv"
             write_map_csv(path, n)

@@ -55,6 +55,20 @@ def clouds(n: int, seed: int = 0):
     return P, Q
 
 
+def uniform_clouds(n: int, seed: int = 0):
+    """Two independent uniform clouds of n points each in the unit cube (float64, random
+    order): the hardest case for a KD-tree's cache, with no structure to follow."""
+    rng = np.random.default_rng(seed + 7)
+    return rng.random((n, 3)), rng.random((n, 3))
+
+
+def shuffled(P, Q, seed: int = 0):
+    """P and Q in random order (the order scanners and real maps arrive in), each its own
+    permutation."""
+    rng = np.random.default_rng(seed + 11)
+    return P[rng.permutation(len(P))], Q[rng.permutation(len(Q))]
+
+
 def corridor_readings(n: int, seed: int = 0):
     """Readings of a long wall-following run: a robot drives along a 2.4 m wide corridor at
     0.6 m from its left wall, one pose every 5 cm, firing its 16-transducer ring (22.5 deg
