@@ -123,6 +123,16 @@ def same_criteria(e, d_p, d_q) -> bool:
             and all(e.partial_hausdorff(f) == ref.partial_hausdorff(f) for f in (0.5, 0.9)))
 
 
+def indices_vs(P, Q, nn, nn0, d):
+    """("yes", True) if the indices are today's; ("tied (k)", True) if k of them name another
+    point of Q at the very same distance (a tie broken another way); else ("NO", False)."""
+    other = np.flatnonzero(np.asarray(nn) != np.asarray(nn0))
+    if not len(other):
+        return "yes", True
+    ok = np.array_equal(np.sqrt(((P[other] - Q[nn[other]]) ** 2).sum(1)), d[other])
+    return (f"tied ({len(other)})", True) if ok else ("NO", False)
+
+
 def bench_criteria(sizes, pcu, o3d, pyk, dh_max):
     print("## 1. Criteria: all of eqs. (2)-(6) for one pair of maps\n")
     print("compare = tofmap.metrics.compare (every criterion, both distance arrays); pykdtree = "
@@ -147,10 +157,12 @@ def bench_criteria(sizes, pcu, o3d, pyk, dh_max):
             if pyk is not None:
                 (dp0, ip0), (dq0, iq0) = today(Pf, Qf)
                 same_d = np.array_equal(dp0, e.d_p) and np.array_equal(dq0, e.d_q)
-                same_i = np.array_equal(ip0, e.nn_p) and np.array_equal(iq0, e.nn_q)
+                (text_p, ok_p), (text_q, ok_q) = (indices_vs(Pf, Qf, e.nn_p, ip0, dp0),
+                                                  indices_vs(Qf, Pf, e.nn_q, iq0, dq0))
                 same_c = same_criteria(e, dp0, dq0)
-                exact &= same_d and same_i and same_c
-                vs_today = " / ".join("yes" if ok else "NO" for ok in (same_d, same_i, same_c))
+                exact &= same_d and ok_p and ok_q and same_c
+                vs_today = " / ".join(("yes" if same_d else "NO", f"{text_p}, {text_q}",
+                                       "yes" if same_c else "NO"))
             else:
                 vs_today, exact = "pykdtree n/a", None
             ck_p = cKDTree(Qf).query(Pf, workers=-1)[0]
@@ -204,17 +216,17 @@ def bench_criteria(sizes, pcu, o3d, pyk, dh_max):
                          " ".join(f"{k}:{'ok' if v else 'MISMATCH'}" for k, v in vals.items())))
             criteria_targets(label, order, dim, n, r)
             print(f"  done {label} ({order}) {n:.0e}: compare {fmt_t(t['compare'])}", flush=True)
-    target("every criterion, d_p, d_q, nn_p, nn_q bit-identical to today's engine, every "
-           "workload above", "all identical" if exact else ("n/a" if exact is None else
-                                                            "DIFFERENT (see the table)"), exact)
+    target("every criterion, d_p and d_q bit-identical to today's engine, nn_p, nn_q the same "
+           "or a tied point, every workload above", "all identical" if exact else
+           ("n/a" if exact is None else "DIFFERENT (see the table)"), exact)
     print()
     table(["map", "order", "n/side", "compare", "pykdtree", "floor", "pcu", "o3d", "2 x dh",
            "pyk/c", "floor/c", "pcu/c", "o3d/c", "dh/c", "values vs ours"], rows)
     print("Exactness: compare against today's engine (pykdtree trees of the maps as given, "
-          "queried in input order): distances d_p, d_q / indices nn_p, nn_q / every criterion "
-          "(bit for bit); its distances against cKDTree's (bit for bit) and against brute force "
+          "queried in input order): distances d_p, d_q / indices nn_p, nn_q (tied: another "
+          "point at the same distance) / every criterion (bit for bit); its distances against cKDTree's (bit for bit) and against brute force "
           "(cdist) on 1000 sampled points each way (max relative difference):\n")
-    table(["map", "order", "n/side", "today's: d / nn / criteria", "cKDTree", "brute force",
+    table(["map", "order", "n/side", "today's: d / nn_p, nn_q / criteria", "cKDTree", "brute force",
            "index type"], checks)
 
 

@@ -20,6 +20,7 @@ dm = importlib.import_module("tofmap.mapping.directional")
 @pytest.fixture
 def small_blocks(monkeypatch):
     """Blocks of 30,000 samples, so that a few thousand readings take many blocks."""
+    monkeypatch.setattr(arcmap, "WHOLE_SAMPLES", 30_000)
     monkeypatch.setattr(arcmap, "BLOCK_SAMPLES", 30_000)
     monkeypatch.setattr(dm, "BLOCK_SAMPLES", 30_000)
 
@@ -39,6 +40,7 @@ CASES = {"corridor": lambda: corridor_readings(8000),
 def test_arc_map_in_blocks_is_the_arc_map_at_once(case, monkeypatch):
     r = CASES[case]()
     whole, support = arc_map(r, with_support=True)
+    monkeypatch.setattr(arcmap, "WHOLE_SAMPLES", 30_000)
     monkeypatch.setattr(arcmap, "BLOCK_SAMPLES", 30_000)
     parts, part_support = arc_map(r, with_support=True)
     assert len(whole.pixels) > 10_000
@@ -53,6 +55,7 @@ def test_arc_map_in_blocks_is_the_arc_map_at_once(case, monkeypatch):
 def test_directional_in_blocks_is_directional_at_once(kw, monkeypatch):
     r = corridor_readings(8000)
     whole = directional(r, **kw)
+    monkeypatch.setattr(arcmap, "WHOLE_SAMPLES", 30_000)
     monkeypatch.setattr(arcmap, "BLOCK_SAMPLES", 30_000)
     monkeypatch.setattr(dm, "BLOCK_SAMPLES", 30_000)
     np.testing.assert_array_equal(directional(r, **kw), whole)

@@ -31,9 +31,11 @@ from .intersections import arc_bounding_boxes
 #: need 5.5e7. Far more means a unit error (ranges in mm) or absurd ranges; `max_samples`
 #: raises it.
 MAX_ARC_SAMPLES = 2e8
-#: Arc samples built at a time (about 200 MB of working memory): beyond, the arcs are taken
-#: in blocks along the Z-order of their mid-points, so that a block covers a compact area.
-BLOCK_SAMPLES = 1 << 21
+#: Most arc samples built at once (about 500 MB of working memory, 1.5e5 corridor readings):
+#: beyond, the arcs are taken in blocks of `BLOCK_SAMPLES` (about 150 MB) along the Z-order
+#: of their mid-points, so that a block covers a compact area, and sampled twice (the votes,
+#: then each arc's support: 1.4 x the time at 1e5 readings, measured).
+WHOLE_SAMPLES, BLOCK_SAMPLES = 1 << 23, 1 << 21
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,7 +185,7 @@ def arc_map(readings: Readings, theta0: float | None = None, pixel_size: float =
         `directional.arc_support` measures), from the same samples, at almost no cost.
     max_samples : float
         Refuse (ValueError) arcs that need more samples than this (default `MAX_ARC_SAMPLES`,
-        about a minute of work). Memory does not grow with it: beyond `BLOCK_SAMPLES`, the
+        about a minute of work). Memory does not grow with it: beyond `WHOLE_SAMPLES`, the
         arcs are sampled in blocks, and the map holds only the voted pixels.
 
     Returns
@@ -218,7 +220,7 @@ def arc_map(readings: Readings, theta0: float | None = None, pixel_size: float =
             f"{r.range.max():.3g} m at pixel_size {h} m), more than max_samples = {limit:.3g} "
             "(about a minute of work). Check the range unit, use larger pixels, or raise "
             "max_samples (on the command line --param max_samples=N)")
-    if n_samples <= BLOCK_SAMPLES:
+    if n_samples <= WHOLE_SAMPLES:
         uam, support = _one_block(r, theta0, h, with_support)
     else:
         uam, support = _in_blocks(r, theta0, h, with_support, per_arc)
@@ -346,4 +348,4 @@ def _merged(keys, counts):
     return keys[start], np.add.reduceat(counts.astype(np.int64), start)
 
 
-__all__ = ["MAX_ARC_SAMPLES", "BLOCK_SAMPLES", "ArcMap", "arc_map"]
+__all__ = ["MAX_ARC_SAMPLES", "WHOLE_SAMPLES", "BLOCK_SAMPLES", "ArcMap", "arc_map"]
