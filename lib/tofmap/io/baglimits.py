@@ -199,7 +199,7 @@ def check_chunks(reader, bag) -> None:
     """The chunks of the open ROS 1 bags of an AnyReader checked against their file: a chunk
     that claims more bytes than the file holds is a FormatError (rosbags would allocate what
     it claims), an uncompressed one over ``LIMITS.chunk_bytes`` a LimitError. `rosbag.open_bag`
-    runs it on every bag it opens (tests/test_hostile_bags.py has bags to try it on)."""
+    runs it on every bag it opens (tests/tool/cli/test_hostile_bags.py has bags to try it on)."""
     from rosbags.rosbag1 import reader as reader1
 
     plain = reader1.decompressors.get("none")

@@ -221,7 +221,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
     --------
     read_rosbag : the log alone.
     sonarlog.write_log : writes the log (``tofmap bag2log``).
-    synthbag.write_pioneer_bag : a Pioneer bag to try it on (notebook 10 and tests/test_bags.py).
+    synthbag.write_pioneer_bag : a Pioneer bag to try it on (notebook 10 and tests/tool/io/test_bags.py).
     """
     report = {"negative": 0, "notes": []}
     with open_bag(path) as reader:
