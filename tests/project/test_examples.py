@@ -41,6 +41,9 @@ PENDING = (
     "tofmap.mapping.intersections",
     "tofmap.mapping.arcmap",
     "tofmap.mapping.crossings",
+    # the hostile-input sweep's new modules, merged from their branch
+    "tofmap.io.baglimits",
+    "tofmap.io.lines",
     # the LiDAR readers and the tiled engine, merged from their branch
     "tofmap.io.chunks",
     "tofmap.io.e57",

@@ -27,7 +27,7 @@ ROOMS = (
     ("tofmap.facts", "tofmap.validation", "tofmap.progress"),  # pure data, input checks, progress
     ("tofmap.hardware",),                    # the transducer, the robots' rings
     ("tofmap.readings",),                    # the Readings container
-    ("tofmap.grid", "tofmap.neighbours", "tofmap.voxel"),  # pixels, voxels; neighbour engine
+    ("tofmap.grid", "tofmap.neighbours", "tofmap.zorder", "tofmap.voxel"),  # pixels, voxels; neighbour engine, Z-order
     ("tofmap.criteria",),                    # eqs. (2)-(6)
     ("tofmap.mapping",),                     # the three methods
     ("tofmap.scoring",),                     # views, align, fitting, evaluate

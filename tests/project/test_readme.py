@@ -34,6 +34,8 @@ from tofmap import io
 from tofmap.io import readings_csv, sonarlog
 from tofmap.readings import Readings
 
+from tests.helpers import DEADLINE
+
 README = Path(__file__).resolve().parents[2] / "README.md"
 FENCE = re.compile(r"^```([\w+-]*)[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
 #: Options whose value names a file the command writes.
@@ -162,7 +164,7 @@ def test_command_lines_run(block, tmp_path):
     for words in block:
         outputs = prepare(words, tmp_path)
         out = subprocess.run([sys.executable, "-m", "tofmap", *words[1:]], cwd=tmp_path,
-                             capture_output=True, text=True, timeout=120)
+                             capture_output=True, text=True, timeout=DEADLINE)
         assert out.returncode == 0, f"{shlex.join(words)} exited {out.returncode}:\n{out.stderr}"
         assert "Traceback" not in out.stderr
         for path in outputs:

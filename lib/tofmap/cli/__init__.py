@@ -24,6 +24,7 @@ import sys
 from .. import __version__
 from . import bag, compare, laser, mapping
 from .common import EXIT_ERROR, FORMATTER, limits_of
+from .common import clip, guard  # bounded error lines; signals, stdout, failed imports
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,27 +40,39 @@ class _Parser(argparse.ArgumentParser):
 COMMANDS_GROUP = "tofmap.commands"
 
 
-def _plugins() -> list:
+def _plugins() -> dict:
+    """{name: entry point} of the subcommands other packages add; none is imported here."""
     from importlib.metadata import entry_points
 
-    found = []
-    for ep in sorted(entry_points(group=COMMANDS_GROUP), key=lambda e: e.name):
-        try:
-            found.append(ep.load())
-        except ImportError:  # a plugin whose package is absent or broken: the tool works on
-            continue
-    return found
+    return {ep.name: ep for ep in sorted(entry_points(group=COMMANDS_GROUP), key=lambda e: e.name)}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_word(argv) -> str | None:
+    """The subcommand named on the command line (its first word that is not an option)."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def build_parser(argv=None) -> argparse.ArgumentParser:
+    """The `tofmap` parser. A plugin's module is imported only when its subcommand is the one
+    run (``tofmap reproduce`` imports the reproduction; ``tofmap compare`` does not): the
+    others get a placeholder that names them in ``--help``."""
     parser = _Parser(prog="tofmap", formatter_class=FORMATTER,
                      description="Objective error criteria for point maps (Barshan, Sensors 2008).",
                      epilog="example: tofmap compare sonar.ply laser.ply --pixel 0.01")
     parser.add_argument("--version", action="version", version=f"tofmap {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for command in (compare, mapping, bag, laser, *_plugins()):
+    for command in (compare, mapping, bag, laser):
         command.add_parser(sub)
+    chosen = _command_word(sys.argv[1:] if argv is None else argv)
+    for name, ep in _plugins().items():
+        try:
+            if name == chosen:
+                ep.load().add_parser(sub)
+                continue
+        except ImportError:  # a plugin whose package is absent or broken: the tool works on
+            continue
+        sub.add_parser(name, help=f"(from {ep.value.split('.')[0]}: see 'tofmap {name} --help')")
     return parser
 
 
@@ -75,7 +88,7 @@ def _one_line(exc) -> str:
     else:
         text = str(exc) or type(exc).__name__
     # one line, whatever the library's message held; bytes from files printed escaped
-    return shown(" ".join(text.split()))
+    return clip(shown(" ".join(text.split())))
 
 
 def _warning_lines(caught) -> list[str]:
@@ -104,7 +117,7 @@ def main(argv=None) -> int:
 
     from ..io import limits
 
-    parser = build_parser()
+    parser = build_parser(argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, usage errors (already printed)
@@ -123,6 +136,9 @@ def main(argv=None) -> int:
     for line in _warning_lines(caught):
         print(line, file=sys.stderr)
     return status
+
+
+main = guard(main)  # hook: tofmap.cli.common.guard
 
 
 __all__ = ["main", "build_parser"]

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..validation import FormatError
 from . import text as _text
+from .lines import first_content
 from .files import existing, limits, shown
 
 #: Points per chunk of the formats cut by rows.
@@ -166,7 +167,7 @@ def _line_spans(path, first: int, chunk_bytes: int) -> tuple:
 
 
 def _text_chunks(path, chunk_bytes) -> MapChunks:
-    first_no, first = _text._first_line(path)
+    first_no, first = first_content(path)
     if first is None:
         raise FormatError(f"{shown(path)}: the file is empty (no data lines)")
     sep = _text._delimiter(first)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import neighbours
+from . import scaling
 from ..validation import as_point_pair, positive
 
 
@@ -102,7 +103,7 @@ def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
     >>> (R.round(6) + 0.0).tolist(), (t.round(6) + 0.0).tolist()
     ([[0.0, -1.0], [1.0, 0.0]], [1.0, 2.0])
     """
-    A, B = np.asarray(A, float), np.asarray(B, float)
+    A, B, k = scaling.scaled(A, B)  # 2^-k A, 2^-k B: products of 1e154 overflow (exact)
     w = np.ones(len(A)) if weights is None else np.asarray(weights, float)
     w = w / w.sum()
     ca, cb = w @ A, w @ B
@@ -111,7 +112,7 @@ def rigid_fit(A, B, weights=None) -> tuple[np.ndarray, np.ndarray]:
     D = np.eye(A.shape[1])
     D[-1, -1] = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
     R = Vt.T @ D @ U.T
-    return R, cb - R @ ca
+    return R, np.ldexp(cb - R @ ca, k)
 
 
 #: The default inlier distance of `icp`, in sample spacings of the coarser map.
@@ -201,7 +202,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
         raise ValueError(f"trim must lie in [0, 1), got {trim}")
     if int(max_iterations) < 1:
         raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
-    tree = neighbours.tree(Q)
+    tree, along = neighbours.tree(Q), neighbours.order(P)  # P's Z-order serves every X = R P + t
     if inlier_distance is None:
         spacing = max(sample_spacing(P), sample_spacing(Q),
                       0.0 if resolution is None else positive(resolution, "resolution"))
@@ -223,7 +224,7 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
     iterations = 0
     for iterations in range(1, int(max_iterations) + 1):  # noqa: B007 (the count is used after)
         X = P @ R.T + t
-        dist, idx = neighbours.query(tree, X)
+        dist, idx = neighbours.query(tree, X, order=along)
         if keep_n < len(P):
             keep = np.argpartition(dist, keep_n - 1)[:keep_n]
         else:
@@ -237,9 +238,9 @@ def icp(P, Q, *, trim: float = 0.0, max_iterations: int = 100, tolerance: float 
             break
         previous = err
 
-    dist = neighbours.query(tree, P @ R.T + t)[0]
+    dist = neighbours.query(tree, P @ R.T + t, order=along)[0]
     inliers = dist <= inlier_distance
-    rmse = float(np.sqrt(np.mean(dist[inliers] ** 2))) if inliers.any() else float("nan")
+    rmse = scaling.rms(dist[inliers][:, None]) if inliers.any() else float("nan")
     return Alignment(R, t, iterations, converged, float(inliers.mean()), rmse, inlier_distance)
 
 
@@ -427,7 +428,7 @@ def align_maps(P, Q, trim: float = TRIM, names: tuple[str, str] = ("P", "Q"), **
     moved = a.apply(P)
     after, _ = _trimmed_symmetric(moved, Q, trim)
     accepted = after < before
-    displacement = float(np.sqrt(np.mean(np.sum((moved - P) ** 2, axis=1))))
+    displacement = scaling.rms(moved - P)
     notes = []
     if a.fitness < LOW_FITNESS:
         notes.append(f"{names[0]} aligned to {names[1]}: low fitness {a.fitness:.2f} (share of points"
