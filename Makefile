@@ -11,7 +11,10 @@ HTML_DIR  := build/html
 LAB_ARGS ?=
 LAB_ROOT := $(if $(filter 0,$(shell id -u)),--allow-root)
 
-.PHONY: reproduce test bench notebooks venv lab html browser check-lab-save
+.PHONY: reproduce test bench notebooks venv lab html browser check-lab-save model-ensemble heldout
+# `make reproduce FRESH=1` runs every seed of the ensemble again instead of reusing the rows
+# whose model key matches (docs/model.md section 8)
+FRESH ?=
 
 venv: $(STAMP)
 
@@ -25,7 +28,7 @@ $(STAMP): environment.txt pyproject.toml
 
 ## reproduce: regenerate data, execute every notebook in place, write figures and tables
 reproduce: $(STAMP)
-	$(PY) -m tofmap reproduce --out data
+	$(PY) -m tofmap reproduce --out data $(if $(FRESH),--fresh)
 	$(PY) tools/run_notebooks.py $(NOTEBOOKS)
 
 ## test: the lint (ruff, pyproject.toml), unit and property tests, the docstring examples of
@@ -62,6 +65,18 @@ browser:
 	    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq \
 	        chromium > /dev/null 2>&1; } || echo "chromium not installed: the page tests will skip"; \
 	else echo "no chromium, and no apt-get as root to install it: the page tests will skip"; fi
+
+## model-ensemble: the record of changes and the what-ifs (data/results_variants.csv), then the
+## model ensemble over every documented range (data/robustness_*): about an hour on two cores,
+## so not part of `make reproduce`; a test checks the stored files' inputs hash against the code
+model-ensemble: $(STAMP)
+	$(PY) -m tofmap.paper.variants
+	$(PY) -m tofmap.paper.robustness
+
+## heldout: the held-out check: a fresh block of seeds, drawn now, against the stated shares
+## (tests/paper/test_heldout.py; about 10 minutes on two cores)
+heldout: $(STAMP)
+	TOFMAP_HELDOUT=1 $(PY) -m pytest -q -s tests/paper/test_heldout.py
 
 ## bench: speed of the criteria and methods against the tools users would pick instead
 bench: $(STAMP)

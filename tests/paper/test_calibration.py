@@ -58,6 +58,21 @@ def test_stored_calibration_gives_the_models_values():
     assert pytest.approx(calibration.calibrated_rate(corner), abs=5e-3) == sonar.TRIGGER_RATE
 
 
+def test_the_stored_fits_are_the_models_values_inside_their_intervals():
+    from tofmap.paper.sim import materials, sonar
+
+    fits = calibration.load_fits()
+    for name, _, _ in calibration.SWEEPS:
+        row = fits.loc[f"{name} roughness (mm)"]
+        assert row.fitted == pytest.approx(materials.ROUGHNESS[name] * 1e3)
+        assert row.low <= row.fitted <= row.high and row.seeds == len(calibration.COVERAGE_SEEDS)
+    rate = fits.loc["noise-trigger rate (1/s)"]
+    assert rate.fitted == pytest.approx(sonar.TRIGGER_RATE, abs=5e-3) and rate.low <= rate.fitted <= rate.high
+    corner = calibration.corner_evidence()
+    assert fits.loc["its bound (1/s, likelihood ratio)"].fitted == pytest.approx(calibration.rate_bound(table=corner), rel=1e-5)
+    assert fits.loc["clean corner runs without triggers (share)"].fitted == pytest.approx(corner.clean.mean())
+
+
 def test_the_rates_range_in_the_model_ensemble_is_the_evidences():
     from tofmap.paper import robustness
 

@@ -85,3 +85,9 @@ def test_compare_states_the_fresh_share_against_its_prediction():
     c = heldout.compare(stated, fresh)
     assert c.loc["C6", "fresh"] == 1.0 and bool(c.loc["C6", "inside"])
     assert tables.conclusion_shares(stated).loc["C6", results.HOLDS] == 1.0
+
+
+def test_the_model_document_lists_every_range_as_the_code_samples_it():
+    from tests.helpers import ROOT
+
+    assert robustness.ranges_table() in (ROOT / "docs" / "model.md").read_text(encoding="utf-8")

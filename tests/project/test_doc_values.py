@@ -20,6 +20,11 @@ def _sonar():
     return SonarParams()
 
 
+def _late_bound():
+    from tofmap.paper.sim import crosstalk
+    return crosstalk.late_bound(_sonar())
+
+
 def _dm():
     return importlib.import_module("tofmap.mapping.directional")  # the package exports the function
 
@@ -81,7 +86,12 @@ QUOTES = [
     ("model.md", r"\| edge diffraction \| ([\d.]+) at 1 m", lambda: _sonar().edge_gain, "{}"),
     ("model.md", r"one burst length, 16 / f0 = (\d+) us", lambda: _sonar().rise_time * 1e6, "{:.0f}"),
     ("model.md", r"\| timing noise \| 1 / \(4 f0\) = ([\d.]+) us", lambda: _sonar().timing_noise * 1e6, "{:.1f}"),
-    ("model.md", r"\| crosstalk \| (\d+) % of firings", lambda: _sonar().crosstalk_rate * 100, "{:.0f}"),
+    ("model.md", r"\| crosstalk \| sequential: the ring fires one transducer every (\d+) ms",
+     lambda: _sonar().firing_interval * 1e3, "{:.0f}"),
+    ("model.md", r"every \d+ ms in the order ([\d, ]+); an echo", lambda: ", ".join(map(str, _sonar().firing_order)),
+     "{}"),
+    ("model.md", r"`crosstalk\.late_bound`\) is ([\d.]+) dB below the threshold at 60 ms and 1\.6 dB/m",
+     lambda: -20 * np.log10(_late_bound() / _sonar().threshold), "{:.1f}"),
     ("model.md", r"\| noise triggers \| Poisson in time, ([\d.]+) per second", lambda: _sonar().trigger_rate, "{}"),
     ("model.md", r"range-scale error of a run \| sd ([\d.]+) %",
      lambda: _module("tofmap.paper.experiments").RANGE_SCALE_SD * 100, "{}"),

@@ -229,8 +229,8 @@ def rate_interval(table: pd.DataFrame, target: float = CLEAN_TARGET, level: floa
     return tuple(float(v) for v in np.quantile(rates, [(1 - level) / 2, (1 + level) / 2]))
 
 
-#: The smallest probability of the paper's clean corner run a plausible trigger rate must keep.
-CLEAN_BOUND = 0.10
+#: The level of the likelihood-ratio bound of the trigger rate (`rate_bound`).
+BOUND_LEVEL = 0.90
 
 
 def corner_evidence(directory=None) -> pd.DataFrame:
@@ -238,11 +238,25 @@ def corner_evidence(directory=None) -> pd.DataFrame:
     return pd.read_csv((data_dir() if directory is None else Path(directory)) / "calibration_corner.csv")
 
 
-def rate_bound(probability: float = CLEAN_BOUND, table: pd.DataFrame | None = None) -> float:
-    """The highest noise-trigger rate (1/s) under which the paper's one clean corner run still
-    has probability `probability` (`rate_for` of the stored corner table): the top of the
-    rate's plausible range."""
-    return rate_for(corner_evidence() if table is None else table, probability)
+def rate_bound(level: float = BOUND_LEVEL, table: pd.DataFrame | None = None) -> float:
+    """The highest noise-trigger rate (1/s) the paper's one clean corner run allows at `level`:
+    the likelihood of a rate lambda is P(clean | lambda) (`clean_corner_probability`), largest
+    at lambda = 0, and the bound is where its ratio to that falls to exp(-chi2_1(level) / 2)
+    (the likelihood-ratio interval of one parameter; 0.258 at 90 %). The top of the rate's
+    plausible range; it depends on the corner runs' exposures only, not on how often they are
+    clean without triggers.
+
+    Examples
+    --------
+    >>> t = pd.DataFrame({"seed": [1, 2], "clean": [True, True], "exposure_s": [0.5, 0.5]})
+    >>> round(rate_bound(table=t), 3)     # exp(-0.5 lambda) = 0.258
+    2.706
+    """
+    from scipy.stats import chi2
+
+    table = corner_evidence() if table is None else table
+    ratio = float(np.exp(-chi2.ppf(level, 1) / 2))
+    return rate_for(table, ratio * clean_corner_probability(0.0, table))
 
 
 def rate_for(table: pd.DataFrame, probability: float) -> float:
@@ -252,7 +266,8 @@ def rate_for(table: pd.DataFrame, probability: float) -> float:
 
     if clean_corner_probability(0.0, table) <= probability:
         return 0.0
-    return float(brentq(lambda lam: clean_corner_probability(lam, table) - probability, 0.0, 1e4))
+    return float(brentq(lambda lam: clean_corner_probability(lam, table) - probability, 0.0, 1e4,
+                        xtol=1e-9))
 
 
 # -- a check: how far off normal the surfaces answer -------------------------------------
@@ -297,7 +312,50 @@ def write_calibration(directory=None, workers: int = 2, seeds=COVERAGE_SEEDS,
     materials = {n: replace(mat.MATERIALS[n], roughness=v) for n, v in fixed.items()}
     corner_table(corner_seeds, materials).to_csv(paths[1], index=False, float_format="%.9f",
                                                  lineterminator="\n")
-    return paths + [write_specular_corner(directory, corner_seeds)]
+    return paths + [write_fits(directory), write_specular_corner(directory, corner_seeds)]
+
+
+#: The file of the fitted values and their intervals in data/.
+FITS_FILE = "calibration_fits.csv"
+
+
+def fit_summary(coverage: pd.DataFrame, corner: pd.DataFrame, level: float = 0.9) -> pd.DataFrame:
+    """Every calibrated value with its bootstrap interval (`coverage_interval`, `rate_interval`)
+    and the seeds it was fitted on; for the trigger rate also the evidence's bound
+    (`rate_bound`), and the share of corner runs clean without triggers with its Wilson
+    interval. One row per value (about a minute: the bootstrap refits 2,000 times)."""
+    from .intervals import wilson
+
+    rows = []
+    for name, experiment, _ in SWEEPS:
+        sweep = coverage[coverage.material == name]
+        lo, hi = coverage_interval(sweep, level)
+        rows.append({"value": f"{name} roughness (mm)", "fitted": best_value(coverage_fit(sweep)),
+                     "low": lo, "high": hi, "seeds": sweep.seed.nunique(), "experiment": experiment})
+    lo, hi = rate_interval(corner, level=level)
+    rows.append({"value": "noise-trigger rate (1/s)", "fitted": calibrated_rate(corner), "low": lo,
+                 "high": hi, "seeds": len(corner), "experiment": 1})
+    rows.append({"value": "its bound (1/s, likelihood ratio)", "fitted": rate_bound(table=corner),
+                 "low": float("nan"), "high": float("nan"), "seeds": len(corner), "experiment": 1})
+    k = int(corner.clean.sum())
+    lo, hi = wilson(k, len(corner), level)
+    rows.append({"value": "clean corner runs without triggers (share)", "fitted": k / len(corner),
+                 "low": lo, "high": hi, "seeds": len(corner), "experiment": 1})
+    return pd.DataFrame(rows).set_index("value")
+
+
+def write_fits(directory=None) -> Path:
+    """`fit_summary` of the stored tables, as data/calibration_fits.csv."""
+    directory = data_dir() if directory is None else Path(directory)
+    coverage = pd.read_csv(directory / "calibration_coverage.csv")
+    path = directory / FITS_FILE
+    fit_summary(coverage, corner_evidence(directory)).to_csv(path, float_format="%.6g", lineterminator="\n")
+    return path
+
+
+def load_fits(directory=None) -> pd.DataFrame:
+    """data/calibration_fits.csv (`fit_summary` of the stored calibration)."""
+    return pd.read_csv((data_dir() if directory is None else Path(directory)) / FITS_FILE, index_col=0)
 
 
 def write_specular_corner(directory=None, seeds=CORNER_SEEDS) -> Path:
@@ -313,7 +371,7 @@ def write_specular_corner(directory=None, seeds=CORNER_SEEDS) -> Path:
 __all__ = ["TARGET_CELLS", "is_target", "COVERAGE_SEEDS", "CORNER_SEEDS", "BOOTSTRAP", "BOOTSTRAP_SEED", "SWEEPS", "CORNER_CELL", "corner_hpq", "CLEAN_TARGET", "coverage_sweep",
            "coverage_fit", "best_value", "corner_exposure", "clean_corner_probability",
            "corner_table", "calibrated_rate", "rate_interval", "rate_for", "coverage_interval",
-           "CLEAN_BOUND", "corner_evidence", "rate_bound",
+           "BOUND_LEVEL", "corner_evidence", "rate_bound", "FITS_FILE", "fit_summary", "write_fits", "load_fits",
            "widest_answer", "write_calibration",
            "write_specular_corner"]
 

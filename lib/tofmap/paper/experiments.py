@@ -53,7 +53,7 @@ from .sim import robot, sonar
 from .sim.scene import Scene
 
 #: Bump when the generator's output changes; stored in meta and checked by `load`.
-GENERATOR_VERSION = "3"
+GENERATOR_VERSION = "4"
 #: Sd of a run's range-scale error: the Polaroid 6500 data sheet gives a "typical absolute
 #: accuracy of +-1 % of the reading", taken as the 95 % bound (docs/model.md, section 3).
 RANGE_SCALE_SD = 0.005

@@ -10,8 +10,9 @@ itself, so the right yardstick is the 90 % prediction interval of a fresh block 
 wider than the stated confidence interval of the share; the check also gives Fisher's exact
 test of the two samples.
 
-``python -m tofmap.paper.heldout --seeds 100`` runs it (about 5 minutes on two cores);
-``make heldout`` runs its test (tests/paper/test_heldout.py).
+``python -m tofmap.paper.heldout --seeds 100`` runs it (about 10 minutes on two cores);
+``make heldout`` runs its test (tests/paper/test_heldout.py), which asks every conclusion at a
+family-wise level.
 """
 from __future__ import annotations
 
@@ -94,14 +95,16 @@ def compare(stated: pd.DataFrame, fresh: pd.DataFrame, level: float = LEVEL) -> 
     return pd.DataFrame(rows).T
 
 
-def check(n: int = N_SEEDS, workers: int = 2, stated: pd.DataFrame | None = None, first=None):
+def check(n: int = N_SEEDS, workers: int = 2, stated: pd.DataFrame | None = None, first=None,
+          level: float = LEVEL):
     """Draw a fresh block (or use `first`), run it and `compare` it with the stated ensemble
-    (default: data/results_seeds.csv). Returns (first seed, the comparison)."""
+    (default: data/results_seeds.csv). Returns (first seed, the fresh rows, the comparison)."""
     from .ensemble import load_ensemble
 
     stated = load_ensemble() if stated is None else stated
     first = fresh_block(n) if first is None else int(first)
-    return first, compare(stated, run_block(first, n, workers))
+    fresh = run_block(first, n, workers)
+    return first, fresh, compare(stated, fresh, level)
 
 
 __all__ = ["USED_BLOCKS", "fresh_block", "prediction_interval", "run_block", "compare", "check"]
@@ -112,7 +115,7 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description="The held-out check on a fresh block of seeds.")
     ap.add_argument("--seeds", type=int, default=N_SEEDS)
     args = ap.parse_args()
-    first, table = check(args.seeds)
+    first, _, table = check(args.seeds)
     print(f"fresh seeds {first}-{first + args.seeds - 1} of each experiment")
     print(table.to_string())
     print("all inside their predicted intervals:", bool(table["inside"].all()))

@@ -48,10 +48,39 @@ def reference_figure(dataset):
     return fig
 
 
+def seed_share(holds, text: str) -> str:
+    """One line: `text`, then in how many seeds it holds (`holds`: one bool per seed) and the
+    share's 90 % Wilson interval.
+
+    >>> seed_share([True, True, False, True], "clean")
+    'clean: 3 of 4 seeds, 0.75 [0.36-0.94]'
+    """
+    from .intervals import wilson
+
+    holds = [bool(h) for h in holds]
+    k, n = sum(holds), len(holds)
+    lo, hi = wilson(k, n)
+    return f"{text}: {k} of {n} seeds, {k / n:.2f} [{lo:.2f}-{hi:.2f}]"
+
+
+def cell(rows: pd.DataFrame, experiment: int, method: int, criterion: str) -> pd.Series:
+    """One cell's value on every seed of the ensemble's `rows`, indexed by seed."""
+    part = rows[(rows.experiment == experiment) & (rows.method == method)]
+    return part.set_index("seed")[criterion]
+
+
+def lowest(rows: pd.DataFrame, experiment: int, criterion: str) -> pd.Series:
+    """The method with the lowest value of `criterion` on every seed (NaN where two tie)."""
+    wide = rows[rows.experiment == experiment].pivot(index="seed", columns="method", values=criterion)
+    best = wide.idxmin(axis=1)
+    ties = wide.eq(wide.min(axis=1), axis=0).sum(axis=1) > 1
+    return best.where(~ties)
+
+
 def seed_table(experiment: int) -> pd.DataFrame:
     """The experiment's five criteria over the ensemble's seeds beside the paper's
     (`tables.experiment_table`)."""
     return tables.experiment_table(ensemble.load_ensemble(), results.paper_tables(), experiment)
 
 
-__all__ = ["setup", "describe", "show", "reference_figure", "seed_table"]
+__all__ = ["setup", "describe", "show", "reference_figure", "seed_share", "cell", "lowest", "seed_table"]

@@ -83,20 +83,23 @@ PARAMETERS = (
     Parameter("sonar.edge_gain", 0.03, 0.3, True, _JUDGE + "+-10 dB; edges are much weaker than planes"),
     Parameter("sonar.focus_limit", 2.0, 10.0, True,
               _JUDGE + "a finite aperture and the surface's height bound the caustic"),
-    Parameter("sonar.trigger_rate", 0.0, 1.74, False,
-              "the corner evidence: from the rate fitted on 440 corner runs to the rate at which "
-              "the paper's clean corner run has probability 0.10 (calibration.rate_bound)"),
+    Parameter("sonar.trigger_rate", 0.0, 1.46, False,
+              "the corner evidence: from the rate fitted on 440 corner runs (0) to the 90 % "
+              "likelihood-ratio bound the paper's clean corner run sets (calibration.rate_bound)"),
     Parameter("sonar.firing_interval", 0.040, 0.120, True,
               "Nomadic's examples give 60 ms; a multiplexed module needs its 37.8 ms window "
               "(judgement for the ends)"),
     Parameter("range_scale_sd", 0.0033, 0.01, False,
               "the data sheet's +-1 % read as 3, 2 (the model) or 1 standard deviations"),
     Parameter("material.painted_wall.roughness", 0.15e-3, 0.5e-3, True,
-              "the coverage calibration's flat stretch (data/calibration_coverage.csv)"),
-    Parameter("material.smooth_wood.roughness", 0.05e-3, 0.3e-3, True,
-              "the coverage calibration's flat stretch (data/calibration_coverage.csv)"),
-    Parameter("material.cardboard.roughness", 0.3e-3, 1.0e-3, True,
-              "the coverage calibration's flat stretch (data/calibration_coverage.csv)"),
+              "the coverage calibration: from the fitted value (its 90 % interval 0.15-0.2 mm) to "
+              "the end of the flat stretch of its misfit (data/calibration_coverage.csv)"),
+    Parameter("material.smooth_wood.roughness", 0.03e-3, 0.1e-3, True,
+              "the coverage calibration: the values tried next to the fitted 0.05 mm, whose misfit "
+              "is more than twice its (data/calibration_coverage.csv)"),
+    Parameter("material.cardboard.roughness", 0.4e-3, 1.0e-3, True,
+              "the coverage calibration: the fitted value's 90 % interval (0.4-0.8 mm) and the "
+              "flat stretch of its misfit to the largest value tried (data/calibration_coverage.csv)"),
     Parameter("material.window_shade.roughness", 0.2e-3, 1.0e-3, True,
               _JUDGE + "a woven slat face"),
     Parameter("material.painted_wall.reflectance", 0.97, 0.99, False,
@@ -125,6 +128,40 @@ PARAMETERS = (
     Parameter("method.2.gamma_min", 0.0, np.radians(6.0), False,
               "the paper's corner result rules out more than the 6 deg its arcs cross at"),
 )
+
+
+def _shown(p: Parameter, v: float) -> str:
+    """A range's end in the unit docs/model.md writes it in."""
+    if p.name.endswith((".roughness",)):
+        return f"{v * 1e3:.3g} mm"
+    if p.name.endswith((".lobe", ".k_h", ".k_r", ".gamma_min")):
+        return f"{np.degrees(v):.3g} deg"
+    if p.name == "sonar.rise_time":
+        return f"{v * F0:.3g} cycles"
+    if p.name == "sonar.timing_noise":
+        return f"{v * 1e6:.3g} us"
+    if p.name == "sonar.firing_interval":
+        return f"{v * 1e3:.3g} ms"
+    return f"{v:.3g}{_UNITS.get(p.name, '')}"
+
+
+#: Units of the parameters shown in their code's unit.
+_UNITS = {"sonar.absorption_db_per_m": " dB/m", "sonar.temperature_c": " deg C",
+          "sonar.trigger_rate": " /s", "follow.distance": " m", "laser.fov_deg": " deg",
+          "method.3.delta": " m", "odometry.k_t": " m/sqrt(m)"}
+
+
+def ranges_table() -> str:
+    """The table of `PARAMETERS` as docs/model.md section 9 prints it (markdown; a test keeps
+    the two the same).
+
+    >>> print(ranges_table().splitlines()[2].split(" | ")[:3])
+    ['| sonar.absorption_db_per_m', '1.1 dB/m - 1.9 dB/m', 'uniform']
+    """
+    rows = ["| parameter | range | sampled | source of the range |", "|---|---|---|---|"]
+    rows += [f"| {p.name} | {_shown(p, p.low)} - {_shown(p, p.high)} | "
+             f"{'log-uniform' if p.log else 'uniform'} | {p.source} |" for p in PARAMETERS]
+    return "\n".join(rows)
 
 
 def draws(n: int = N_DRAWS, seed: int = LHS_SEED) -> pd.DataFrame:
@@ -242,7 +279,7 @@ def effects(runs: pd.DataFrame, draws_: pd.DataFrame, level: float = LEVEL) -> p
 
 
 __all__ = ["N_DRAWS", "N_DRAW_SEEDS", "DRAW_SEEDS", "LHS_SEED", "RUNS_FILE", "DRAWS_FILE", "META_FILE",
-           "Parameter", "PARAMETERS", "draws", "model_of", "inputs_hash", "run", "write", "load",
+           "Parameter", "PARAMETERS", "ranges_table", "draws", "model_of", "inputs_hash", "run", "write", "load",
            "outcomes", "summary", "effects"]
 
 if __name__ == "__main__":

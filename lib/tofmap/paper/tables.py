@@ -59,6 +59,24 @@ def paper_table(df: pd.DataFrame, paper: pd.DataFrame, criterion: str) -> pd.Dat
     return out
 
 
+def markdown_table(df: pd.DataFrame, paper: pd.DataFrame, criterion: str) -> str:
+    """One criterion as the README prints it: methods x experiments, each cell "paper ·
+    **median** [90 % interval] · committed run (its percentile)", a calibration target marked
+    with a dagger (a test keeps the README's tables equal to this)."""
+    s = cell_summary(df, paper, criterion)
+    exps = sorted(s.index.get_level_values(0).unique())
+    lines = ["| | " + " | ".join(f"experiment {k}" for k in exps) + " |", "|---" * (len(exps) + 1) + "|"]
+    for m in sorted(s.index.get_level_values(1).unique()):
+        cells = []
+        for k in exps:
+            r = s.loc[(k, m)]
+            mark = " †" if is_target(criterion, int(k), int(m), paper) else ""
+            cells.append(f"{r['paper']:.2f}{mark} · **{r['median']:.2f}** [{r['median low']:.2f}-"
+                         f"{r['median high']:.2f}] · {r['committed seed']:.2f} ({r['committed percentile']:.0f} %)")
+        lines.append(f"| method {m} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def experiment_table(df: pd.DataFrame, paper: pd.DataFrame, experiment: int) -> pd.DataFrame:
     """One experiment's five criteria per method over seeds: rows (criterion, method), columns
     the paper's value, the median over seeds with its interval, the 10-90 % range and the
@@ -96,6 +114,25 @@ def conclusion_shares(df: pd.DataFrame, level: float = LEVEL) -> pd.DataFrame:
     return out
 
 
+def variant_shares(rows: pd.DataFrame, level: float = LEVEL, by: str = "variant") -> pd.DataFrame:
+    """`conclusion_shares` of each variant's rows (data/results_variants.csv), indexed
+    (variant, conclusion), variants in their stored order."""
+    parts = {v: conclusion_shares(part.drop(columns=by), level)
+             for v, part in rows.groupby(by, sort=False)}
+    return pd.concat(parts, names=[by, "conclusion"])
+
+
+def shares_text(shares: pd.DataFrame) -> pd.Series:
+    """Each share of `conclusion_shares` (or `variant_shares`) as "share [low-high]"."""
+    return pd.Series([f"{h:.2f} [{lo:.2f}-{hi:.2f}]" for h, lo, hi in
+                      zip(shares[HOLDS], shares["holds low"], shares["holds high"])], index=shares.index)
+
+
+def variant_table(rows: pd.DataFrame, level: float = LEVEL, by: str = "variant") -> pd.DataFrame:
+    """Variants x conclusions: each conclusion's share of seeds with its interval, as text."""
+    return shares_text(variant_shares(rows, level, by)).unstack("conclusion")
+
+
 def ablation_shares(ensemble_rows: pd.DataFrame, ablation_rows: pd.DataFrame,
                     conclusions_=("C1", "C2", "C3")) -> pd.DataFrame:
     """Share of seeds in which each conclusion holds, as simulated and under each ablation
@@ -110,8 +147,7 @@ def ablation_shares(ensemble_rows: pd.DataFrame, ablation_rows: pd.DataFrame,
 
     def shown(rows):
         s = conclusion_shares(rows)
-        return [f"{h:.2f} [{lo:.2f}-{hi:.2f}]" for h, lo, hi in
-                zip(s[HOLDS], s["holds low"], s["holds high"])], s.index
+        return list(shares_text(s)), s.index
 
     text, index = shown(base)
     out["as simulated"] = pd.Series(text, index=index)
@@ -146,5 +182,6 @@ def within(df: pd.DataFrame, paper: pd.DataFrame, criterion: str, factor: float)
                       "calibration targets left out": ", ".join(targets) or "none"})
 
 
-__all__ = ["cell_summary", "paper_table", "experiment_table", "conclusions_by_seed",
-           "conclusion_shares", "ablation_shares", "within"]
+__all__ = ["cell_summary", "paper_table", "markdown_table", "experiment_table", "conclusions_by_seed",
+           "conclusion_shares", "variant_shares", "shares_text", "variant_table", "ablation_shares",
+           "within"]

@@ -11,7 +11,8 @@ Three kinds (`VARIANTS`, each a `runs.Model`):
   the steps from the earlier model to this one;
 - **what-ifs** outside the sourced ranges, to measure a mechanism: the ring firing every 4 or
   12 ms (far faster than Nomadic's documented 60 ms), noise triggers at the highest rate the
-  paper's one clean corner run allows (`calibration.rate_for`, P(clean) = 0.10);
+  paper's one clean corner run allows (`calibration.rate_bound`, 90 % likelihood ratio), and at rates
+  far above it (`WHAT_IF_RATES`), to measure how many pose-to-pose outliers C1 needs;
 - **the specular-only model** of earlier versions (`sim.sonar.SPECULAR_MODEL`).
 
 All run on `seeds_of(k, N_VARIANT_SEEDS)`, the ensemble's first seeds, so that a variant and
@@ -23,6 +24,7 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from .ensemble import seeds_of
@@ -38,6 +40,9 @@ VARIANTS_FILE = "results_variants.csv"
 #: Columns of data/results_variants.csv.
 VARIANT_COLUMNS = ["variant", *ROW_COLUMNS]
 
+#: Noise-trigger rates (1/s) far above what the corner evidence allows, to measure how many
+#: outliers that change from pose to pose the paper's C1 needs.
+WHAT_IF_RATES = (3.0, 10.0)
 #: The noise-trigger rate and roughness (m) of the earlier model, fitted on 8 seeds.
 EARLIER_TRIGGER_RATE = 0.33
 EARLIER_ROUGHNESS = {"painted_wall": 0.2e-3, "smooth_wood": 0.05e-3, "cardboard": 0.3e-3}
@@ -78,8 +83,25 @@ def _what_ifs() -> dict:
             nominal, sonar=replace(nominal.sonar, firing_interval=0.012)),
         "noise triggers at the corner evidence's bound": replace(
             nominal, sonar=replace(nominal.sonar, trigger_rate=rate_bound())),
+        **{f"what-if: noise triggers at {rate:g} /s": replace(
+            nominal, sonar=replace(nominal.sonar, trigger_rate=rate)) for rate in WHAT_IF_RATES},
         "specular-only model": replace(nominal, sonar=sonar.SPECULAR_MODEL),
     }
+
+
+def listening_time(dataset, params=None) -> float:
+    """The seconds a run's firings listen in all (from the end of blanking to the first echo, or
+    to the end of the window for a silent firing): a noise-trigger rate times this is the
+    expected number of noise triggers the run would have without them being masked.
+
+    >>> from tofmap.paper import experiments
+    >>> round(listening_time(experiments.load(1)), 2) > 0
+    True
+    """
+    p = sonar.SonarParams() if params is None else params
+    r = dataset.readings
+    first = np.where(r.echo, np.minimum(r.range, p.r_max), p.r_max)
+    return float(np.sum(2 * np.clip(first - p.r_min, 0, None) / p.c))
 
 
 def variants() -> dict:
@@ -116,7 +138,7 @@ def load_variants(directory=None) -> pd.DataFrame:
     return pd.read_csv(path, dtype={"model_key": str})
 
 
-__all__ = ["N_VARIANT_SEEDS", "VARIANTS_FILE", "VARIANT_COLUMNS", "EARLIER_TRIGGER_RATE",
+__all__ = ["WHAT_IF_RATES", "listening_time", "N_VARIANT_SEEDS", "VARIANTS_FILE", "VARIANT_COLUMNS", "EARLIER_TRIGGER_RATE",
            "EARLIER_ROUGHNESS", "earlier_model", "variants", "run_variants", "write_variants",
            "load_variants"]
 

@@ -93,5 +93,27 @@ def verdict_table(nominal: pd.DataFrame, model: pd.DataFrame, eff: pd.DataFrame,
     return pd.DataFrame(rows).T.rename_axis("conclusion")
 
 
-__all__ = ["ROBUST", "FRAGILE", "NOT_REPRODUCED", "UNDECIDED", "SOURCED_VARIANTS", "verdict",
+def markdown(table: pd.DataFrame, claims: pd.Series) -> str:
+    """The verdict table as the README prints it: one row per conclusion with its claim
+    (`claims`, indexed by conclusion), its shares and its verdict (a test keeps the README's
+    table equal to this).
+
+    >>> t = pd.DataFrame({"at the model": ["0.90 [0.84-0.94]"], "over the model ensemble":
+    ...                   ["0.88 [0.80-0.94]"], "verdict": [ROBUST], "deciding parameters": ["none"]},
+    ...                  index=pd.Index(["C4"], name="conclusion"))
+    >>> print(markdown(t, pd.Series({"C4": "H is much larger than E_mean"})).splitlines()[2])
+    | C4 | H is much larger than E_mean | 0.90 [0.84-0.94] | 0.88 [0.80-0.94] | reproduces robustly |
+    """
+    lines = ["| | the paper's conclusion | share of seeds [90 %] | over the model ensemble [90 %] | verdict |",
+             "|---|---|---|---|---|"]
+    for c, row in table.iterrows():
+        verdict_text = row["verdict"]
+        if row["verdict"] == FRAGILE and row["deciding parameters"] != "none":
+            verdict_text += f": decided by {row['deciding parameters']}"
+        lines.append(f"| {c} | {claims[c]} | {row['at the model']} | {row['over the model ensemble']} | "
+                     f"{verdict_text} |")
+    return "\n".join(lines)
+
+
+__all__ = ["markdown", "ROBUST", "FRAGILE", "NOT_REPRODUCED", "UNDECIDED", "SOURCED_VARIANTS", "verdict",
            "verdict_table"]

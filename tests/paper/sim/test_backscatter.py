@@ -1,5 +1,6 @@
 """The rough-surface echo, the side lobes, speckle, noise triggers and the range scale of
-`tofmap.paper.sim`: limits (backscatter 0 is the specular model of earlier versions), closed forms,
+`tofmap.paper.sim`: limits (`SPECULAR_MODEL`'s settings give the specular-only model of earlier
+versions exactly; backscatter 0 alone does not), closed forms,
 symmetry, monotony and determinism per seed."""
 from dataclasses import replace
 from pathlib import Path
@@ -61,7 +62,7 @@ def test_specular_model_gives_the_earlier_versions_readings_exactly(experiment):
 
 
 def test_backscatter_zero_alone_is_not_the_specular_model():
-    """The specular-only model takes SPECULAR_MODEL's six settings; backscatter 0 alone keeps
+    """The specular-only model takes SPECULAR_MODEL's seven settings; backscatter 0 alone keeps
     the side lobes, the 16-cycle rise, noise triggers and today's crosstalk."""
     spec, poses = _EARLIER[2]
     args = (Scene.from_spec(spec, curve_spacing=0.02), robot.fire(poses, robot.FRONT_FIVE))

@@ -63,12 +63,13 @@ class Material:
 
 
 #: Rms roughness heights (m) of the surfaces (docs/model.md, section 2.3): the painted wall's,
-#: the cardboard's and the smooth wood's calibrated on coverage, the paper's h(Q,P) (notebook
-#: 11, data/calibration_coverage.csv); the others from their make-up.
+#: the cardboard's and the smooth wood's calibrated on coverage, the paper's h(Q,P), on 50
+#: seeds per value tried (notebook 11, data/calibration_coverage.csv); the others from their
+#: make-up.
 ROUGHNESS = {
-    "painted_wall": 0.2e-3,
+    "painted_wall": 0.15e-3,
     "smooth_wood": 0.05e-3,
-    "cardboard": 0.3e-3,
+    "cardboard": 0.6e-3,
     "window_shade": 0.5e-3,
     "glass": 0.0,
     "metal": 0.02e-3,

@@ -12,9 +12,11 @@ from ...hardware import F0, PULSE_CYCLES, RATED_RANGE, SENSUS200_MAX_RANGE, SENS
 from . import beam
 from .crosstalk import MECHANISMS, NOMADIC_INTERVAL, NOMADIC_ORDER
 
-#: Noise triggers per second of listening [calibrated on the corner run's evidence, notebook
-#: 11; docs/model.md section 3].
-TRIGGER_RATE = 0.33
+#: Noise triggers per second of listening [calibrated on the corner run's evidence, 440 corner
+#: runs, notebook 11; docs/model.md sections 3 and 5]: the rule (the rate at which a clean corner
+#: run is as likely as not) gives 0, because even without noise triggers few corner runs are
+#: clean; the evidence allows up to `calibration.rate_bound` (the model ensemble's range).
+TRIGGER_RATE = 0.0
 
 
 @dataclass(frozen=True)
@@ -204,10 +206,11 @@ class SonarParams:
                 for k, v in asdict(self).items()}
 
 
-#: The specular-only model of earlier versions, kept as a comparison: no rough-surface echo,
-#: no side lobes, a 4-cycle envelope rise, 2 % of firings triggered by noise at a uniformly
-#: random time in the listening window, and simultaneous crosstalk. These six settings, not
-#: `backscatter=0` alone, reproduce it exactly (tests/paper/sim/test_backscatter.py).
+#: The specular-only model of earlier versions, kept as a comparison: no rough-surface echo
+#: and no speckle, no side lobes, a 4-cycle envelope rise, no Poisson noise triggers but 2 % of
+#: firings triggered at a uniformly random time in the listening window, and simultaneous
+#: crosstalk. These seven settings, not `backscatter=0` alone, reproduce it exactly
+#: (tests/paper/sim/test_backscatter.py).
 SPECULAR_MODEL = SonarParams(side_lobes=False, rise_time=4.0 / F0, backscatter=0.0,
                              speckle=False, trigger_rate=0.0, error_rate=0.02,
                              crosstalk="simultaneous")
