@@ -157,7 +157,19 @@ class Tree:
     at a common scale when query points would overflow at this one). `order`: the points'
     `zorder.Order`, if known. `along`: build the tree on a copy of the points in that order
     (faster to build and to query; see `nearest_both`), for maps of `ORDER_MIN` points up to
-    `COPY_BYTES`."""
+    `COPY_BYTES`.
+
+    Examples
+    --------
+    Three points, one of them repeated 20 times: the tree holds each distinct point once for
+    k = 1, all 22 for k > 1; coordinates of 1e200 would overflow, so they are rescaled:
+
+    >>> t = Tree(np.array([(0.0, 0.0)] * 20 + [(1.0, 0.0), (0.0, 2.0)]))
+    >>> len(t), len(t.for_k(1)[1]), t.for_k(2)[1], t.exponent, bool(t.fits(_Span(np.array([1e200]))))
+    (22, 3, None, 0, False)
+    >>> t.rescale(_Span(np.array([1e200]))); t.exponent, t.ball().n
+    (-165, 22)
+    """
 
     def __init__(self, points, workers: int = -1, exponent: int | None = None, span=None,
                  order: Order | None = None, along: bool = False):
@@ -221,14 +233,32 @@ def _build(points, workers):
 
 
 def tree(points, workers: int = -1) -> Tree:
-    """A KD-tree of `points` ((n, d) float array), for `query`."""
+    """A KD-tree of `points` ((n, d) float array), for `query`.
+
+    Examples
+    --------
+    >>> t = tree([(0.0, 0.0), (3.0, 0.0), (0.0, 4.0)])
+    >>> len(t), query(t, [(2.0, 0.0)])[0].tolist()
+    (3, [1.0])
+    """
     return Tree(points, workers)
 
 
 def order(points) -> Order:
     """The Z-order of `points` (`zorder.order`), to pass to `query` when the same points, or
     points moved together (ICP: a rigid motion keeps neighbours neighbours), are asked again
-    and again: the sort is then done once (not at all for fewer than `ORDER_MIN` points)."""
+    and again: the sort is then done once (not at all for fewer than `ORDER_MIN` points).
+
+    Examples
+    --------
+    A few points need no order; a large map gets a permutation of its points:
+
+    >>> order([(0.0, 0.0), (1.0, 1.0)]).perm is None
+    True
+    >>> P = np.random.default_rng(0).uniform(0, 1, (ORDER_MIN, 2))
+    >>> sorted(order(P).perm.tolist()) == list(range(ORDER_MIN))
+    True
+    """
     points = np.ascontiguousarray(points, dtype=np.float64)
     return zorder.order(points, repeats=False) if len(points) >= ORDER_MIN else Order(None)
 
@@ -237,7 +267,21 @@ def query(kdtree: Tree, points, workers: int = -1, k: int = 1, span=None,
           order: Order | None = None):
     """Distances and indices of the `k` nearest tree points of each of `points`: arrays of
     shape (n,) for k = 1, (n, k) otherwise. Exact at any scale (see the module's notes).
-    `order`: the points' Z-order (`neighbours.order`), if known; it changes only the speed."""
+    `order`: the points' Z-order (`neighbours.order`), if known; it changes only the speed.
+
+    Examples
+    --------
+    The corners of a 3 x 4 rectangle: from (1, 1), the nearest is the origin (sqrt 2 away),
+    then (3, 0) (sqrt 5) and (0, 4) (sqrt 10); asking for 4 of 3 gives index 3, distance inf:
+
+    >>> t = tree([(0.0, 0.0), (3.0, 0.0), (0.0, 4.0)])
+    >>> d, i = query(t, [(1.0, 1.0)], k=4)
+    >>> (d**2).round(12).tolist(), i.tolist()
+    ([[2.0, 5.0, 10.0, inf]], [[0, 1, 2, 3]])
+    >>> d, i = query(t, [(1e200, 1e200)])  # exact at any scale: no overflow to inf
+    >>> (d / 1e200).round(12).tolist(), i.tolist()
+    ([1.414213562373], [0])
+    """
     points = np.ascontiguousarray(points, dtype=np.float64)
     span = _Span(points) if span is None else span
     if not kdtree.fits(span):
@@ -342,7 +386,14 @@ def _exact_nearest(kdtree: Tree, points, x, reported, k: int):
 
 def nearest(P, Q, workers: int = -1) -> tuple[np.ndarray, np.ndarray]:
     """Distance and index of each point of P's nearest neighbour in Q: one tree on Q, one
-    query of P (`workers=-1`: every core)."""
+    query of P (`workers=-1`: every core).
+
+    Examples
+    --------
+    >>> d, i = nearest([(0.0, 1.0), (5.0, 0.0)], [(0.0, 0.0), (4.0, 0.0)])
+    >>> d.tolist(), i.tolist()
+    ([1.0, 1.0], [0, 1])
+    """
     return query(tree(Q, workers), P, workers)
 
 
@@ -354,7 +405,16 @@ def nearest_both(P, Q, workers: int = -1):
     """(d_p, nn_p), (d_q, nn_q): both directions at one common scale, each map sorted once
     (its Z-order serves its queries, its tree's repeat check and, for maps of up to
     `COPY_BYTES`, its tree, built on a copy in that order: then the tree's structure is the
-    same, so are the distances, and an index may name another of several tied points)."""
+    same, so are the distances, and an index may name another of several tied points).
+
+    Examples
+    --------
+    P has a point 3 m beyond Q's end; Q's two points are each next to one of P's:
+
+    >>> (dp, ip), (dq, iq) = nearest_both([(0.0, 0.0), (4.0, 0.0)], [(0.0, 0.5), (1.0, 0.0)])
+    >>> dp.tolist(), ip.tolist(), dq.tolist(), iq.tolist()
+    ([0.5, 3.0], [0, 1], [0.5, 1.0], [0, 0])
+    """
     P = np.ascontiguousarray(P, dtype=np.float64)
     Q = np.ascontiguousarray(Q, dtype=np.float64)
     sp, sq = _Span(P), _Span(Q)

@@ -77,6 +77,8 @@ def shown(text) -> str:
     `tofmap.io.files`; here, below everything, so that an error can be shown even when the
     heavier modules could not be loaded).
 
+    Examples
+    --------
     >>> print(shown("a\\x1bb.csv"))
     a\\x1bb.csv
     """
@@ -153,6 +155,16 @@ def as_points(points, name: str = "points", min_points: int = 1) -> np.ndarray:
 
     The message names the argument and the problem: non-numeric values, wrong number of
     dimensions, wrong number of columns, too few points, NaN or infinite coordinates.
+
+    Examples
+    --------
+    A list of pairs becomes an (N, 2) float array; a NaN is named by its row:
+
+    >>> as_points([(0, 1), (2, 3)]).tolist()
+    [[0.0, 1.0], [2.0, 3.0]]
+    >>> as_points([(0, 1), (2, float("nan"))], "map.csv")
+    Traceback (most recent call last):
+    ValueError: map.csv: 1 point(s) have NaN or infinite coordinates (first at row 1)
     """
     try:
         arr = np.asarray(points)
@@ -185,7 +197,17 @@ def as_points(points, name: str = "points", min_points: int = 1) -> np.ndarray:
 
 
 def as_point_pair(P, Q, names=("P", "Q")) -> tuple[np.ndarray, np.ndarray]:
-    """Check two maps and that they live in the same space (both 2-D or both 3-D)."""
+    """Check two maps and that they live in the same space (both 2-D or both 3-D).
+
+    Examples
+    --------
+    >>> P, Q = as_point_pair([(0, 0)], [(1, 1)])
+    >>> P.shape, Q.shape
+    ((1, 2), (1, 2))
+    >>> as_point_pair([(0, 0)], [(1, 1, 1)], names=("map.csv", "laser.ply"))
+    Traceback (most recent call last):
+    ValueError: map.csv is 2-D but laser.ply is 3-D: both maps must be 2-D or both 3-D
+    """
     P = as_points(P, names[0])
     Q = as_points(Q, names[1])
     if P.shape[1] != Q.shape[1]:
@@ -197,7 +219,16 @@ def as_point_pair(P, Q, names=("P", "Q")) -> tuple[np.ndarray, np.ndarray]:
 
 
 def positive(value, name: str) -> float:
-    """Return `value` as a float if it is finite and > 0, else raise ValueError."""
+    """Return `value` as a float if it is finite and > 0, else raise ValueError.
+
+    Examples
+    --------
+    >>> positive("0.01", "pixel_size")
+    0.01
+    >>> positive(0, "pixel_size")
+    Traceback (most recent call last):
+    ValueError: pixel_size must be a finite number > 0, got 0
+    """
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -209,7 +240,16 @@ def positive(value, name: str) -> float:
 
 def flag(value, name: str) -> bool:
     """A yes/no setting: True/False, 1/0 or the words true/false, yes/no, on/off (any case);
-    anything else ("maybe", 2, a list) is a FormatError rather than a guess."""
+    anything else ("maybe", 2, a list) is a FormatError rather than a guess.
+
+    Examples
+    --------
+    >>> flag("Yes", "negate"), flag(0, "negate"), flag(" off ", "negate")  # any case, spaces
+    (True, False, False)
+    >>> flag("maybe", "negate")
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: negate must be true or false, got 'maybe'
+    """
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (int, np.integer)) and value in (0, 1):
@@ -224,7 +264,16 @@ def flag(value, name: str) -> bool:
 
 
 def whole_number(value, name: str) -> int:
-    """An integer setting (``version: 1``); 1.0 is accepted, 1.5, "abc", [1] and True are not."""
+    """An integer setting (``version: 1``); 1.0 is accepted, 1.5, "abc", [1] and True are not.
+
+    Examples
+    --------
+    >>> whole_number(1.0, "version"), whole_number(" 2 ", "version")
+    (1, 2)
+    >>> whole_number(1.5, "version")  # never rounded
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: version must be an integer, got 1.5
+    """
     if isinstance(value, (bool, np.bool_)):
         raise FormatError(f"{name} must be an integer, got {brief(value)}")
     if isinstance(value, (int, np.integer)):
@@ -240,7 +289,16 @@ def whole_number(value, name: str) -> int:
 
 
 def integer_ids(values, name: str) -> np.ndarray:
-    """Integer identifiers (sensor ids) as int64; 0.7 or NaN is a FormatError, never truncated."""
+    """Integer identifiers (sensor ids) as int64; 0.7 or NaN is a FormatError, never truncated.
+
+    Examples
+    --------
+    >>> integer_ids([3, 4.0, "5"], "sensor").tolist()
+    [3, 4, 5]
+    >>> integer_ids([1, 0.7], "sensor")  # never truncated to 0
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: sensor must hold integers, got 0.7 (row 2)
+    """
     arr = np.asarray(values)
     if np.iscomplexobj(arr):
         raise FormatError(f"{name} must hold integers, got complex values")
@@ -340,7 +398,18 @@ def radians(values, name: str, hint: str = "", unwrapped: bool = False) -> np.nd
     be unwrapped (a robot that turned twice has headings up to 4 pi, as the simulated room
     run has up to 3 pi), so for them (`unwrapped`) it takes most values beyond 2 pi (the
     median |angle|): a run does not spend most of its time past a full turn, while angles in
-    degrees mostly exceed 6.28."""
+    degrees mostly exceed 6.28.
+
+    Examples
+    --------
+    Mounting angles of 0 and 1.57 rad pass; 0 and 90 are degrees:
+
+    >>> radians([0.0, 1.57], "mount").tolist()
+    [0.0, 1.57]
+    >>> radians([0.0, 90.0], "mount")
+    Traceback (most recent call last):
+    tofmap.validation.UnitError: mount holds angles up to 90, beyond 2 pi: degrees, not radians?
+    """
     a = np.asarray(values, dtype=float)
     finite = np.abs(a[np.isfinite(a)])
     if not finite.size or finite.max() <= TWO_PI + 1e-9:
@@ -352,7 +421,16 @@ def radians(values, name: str, hint: str = "", unwrapped: bool = False) -> np.nd
 
 
 def sonar_metres(values, name: str, hint: str = "") -> np.ndarray:
-    """Sonar ranges that must be metres: a median above `SONAR_MEDIAN_LIMIT` is a UnitError."""
+    """Sonar ranges that must be metres: a median above `SONAR_MEDIAN_LIMIT` is a UnitError.
+
+    Examples
+    --------
+    >>> sonar_metres([0.5, 2.0, 9.5], "range").tolist()
+    [0.5, 2.0, 9.5]
+    >>> sonar_metres([500, 2000, 9500], "range")  # millimetres
+    Traceback (most recent call last):
+    tofmap.validation.UnitError: range: the median range is 2000, more than 50 m, beyond any sonar's reach: ...metres?
+    """
     r = np.asarray(values, dtype=float)
     finite = r[np.isfinite(r)]
     if finite.size and float(np.median(finite)) > SONAR_MEDIAN_LIMIT:

@@ -36,7 +36,6 @@ EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 
 #: examples being written on another branch; to be emptied
 PENDING = (
-    "tofmap.neighbours",
     "tofmap.mapping.directional",
     "tofmap.mapping.intersections",
     "tofmap.mapping.arcmap",
@@ -56,11 +55,8 @@ PENDING = (
     "tofmap.tiled.store",
     "tofmap.tiled.tiles",
     "tofmap.io.bagmsgs",
-    "tofmap.io.files",
     "tofmap.io.laserscan",
     "tofmap.io.rosbag",
-    "tofmap.validation",
-    "tofmap.scoring.align",
 )
 
 EXAMPLE = re.compile(r"^\s*>>>", re.M)

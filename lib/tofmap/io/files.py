@@ -50,6 +50,9 @@ class Limits:
         to 13 GB), checked while it is decompressed, before the memory is spent. A ROS 2
         storage file compressed as a whole is decompressed to a temporary file within
         `file_bytes`.
+
+    >>> Limits().points, Limits(points=10).points
+    (50000000, 10)
     """
 
     file_bytes: int = 2 * 1024**3
@@ -70,7 +73,12 @@ LIMIT_OPTIONS = {"file_bytes": "--max-file-mb", "points": "--max-points",
 @contextmanager
 def limits(**values):
     """Raise (or lower) limits of `LIMITS` for the duration of a ``with`` block, e.g.
-    ``with io.limits(file_bytes=8 * 1024**3): io.read_map(path)``."""
+    ``with io.limits(file_bytes=8 * 1024**3): io.read_map(path)``.
+
+    >>> with limits(points=1_000): inside = LIMITS.points
+    >>> inside, LIMITS.points  # and after the block
+    (1000, 50000000)
+    """
     old = dataclasses.asdict(LIMITS)
     unknown = sorted(set(values) - set(old))
     if unknown:
@@ -88,7 +96,12 @@ def limits(**values):
 
 
 def check_limit(name: str, value: int, source, what: str) -> None:
-    """LimitError when `value` exceeds ``LIMITS.<name>``; the message names the option."""
+    """LimitError when `value` exceeds ``LIMITS.<name>``; the message names the option.
+
+    >>> with limits(points=5): check_limit("points", 10, "map.csv", "the map's points")
+    Traceback (most recent call last):
+    tofmap.validation.LimitError: map.csv: the map's points (10) exceed the limit of 5; raise it with ...
+    """
     limit = getattr(LIMITS, name)
     if value > limit:
         sized = name.endswith("_bytes")
@@ -114,6 +127,10 @@ def existing(path, what: str = "file", sized: bool = True) -> Path:
     Symbolic links are followed (a link to ``/dev/zero`` is a device). Raises
     FileNotFoundError, `NotAFileError` (folder, FIFO, device) or `LimitError`. `sized=False`
     skips the size limit, for files read as a stream (a ROS bag of many gigabytes).
+
+    >>> existing(tempfile.gettempdir())
+    Traceback (most recent call last):
+    tofmap.validation.NotAFileError: ...: is a folder, not a file; only regular files are read
     """
     path = Path(path)
     try:
@@ -133,7 +150,12 @@ def existing(path, what: str = "file", sized: bool = True) -> Path:
 
 
 def read_bytes(path, what: str = "file") -> bytes:
-    """The bytes of a regular file (`existing`), read without blocking on a FIFO swapped in."""
+    """The bytes of a regular file (`existing`), read without blocking on a FIFO swapped in.
+
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "a.csv").write_bytes(b"1,2\\n"); read_bytes(Path(tmp) / "a.csv")
+    b'1,2\\n'
+    """
     path = existing(path, what)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
@@ -151,7 +173,12 @@ def read_bytes(path, what: str = "file") -> bytes:
 
 def decode_text(data: bytes, path) -> str:
     """UTF-8 text (a leading byte-order mark dropped); undecodable bytes are a FormatError
-    naming the line."""
+    naming the line.
+
+    >>> decode_text(b"x,y\\n1,\\xff\\n", "a.csv")
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: a.csv: not UTF-8 text (byte 0xff on line 2)
+    """
     from ..validation import FormatError
 
     try:
@@ -163,7 +190,13 @@ def decode_text(data: bytes, path) -> str:
 
 
 def read_text_file(path, what: str = "file") -> str:
-    """The text of a regular UTF-8 file (`read_bytes`, `decode_text`)."""
+    """The text of a regular UTF-8 file (`read_bytes`, `decode_text`).
+
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "m.yaml").write_bytes(b"\\xef\\xbb\\xbfimage: m.pgm\\n")
+    ...     read_text_file(Path(tmp) / "m.yaml")  # the byte-order mark dropped
+    'image: m.pgm\\n'
+    """
     path = Path(path)
     return decode_text(read_bytes(path, what), path)
 
@@ -179,7 +212,12 @@ EXTRAS = {"plyfile": ("PLY", "files"), "yaml": ("YAML", "files"), "rosbags": ("R
 
 def need(module: str, path=None):
     """Import an optional package, or raise `MissingExtraError` naming the extra to install:
-    "a.ply: reading PLY needs the 'files' extra: pip install 'tofmap[files]'"."""
+    "a.ply: reading PLY needs the 'files' extra: pip install 'tofmap[files]'".
+
+    >>> need("no_such_module", "a.map")
+    Traceback (most recent call last):
+    tofmap.validation.MissingExtraError: a.map: reading or writing no_such_module needs the 'files' extra: ...
+    """
     import importlib
 
     try:
@@ -216,8 +254,7 @@ def deferred_signals():
 
     Examples
     --------
-    >>> with deferred_signals():
-    ...     pass  # a Ctrl-C here would be raised after the block
+    >>> with deferred_signals(): pass  # a Ctrl-C here would be raised after the block
     """
     import signal
     import threading
@@ -248,6 +285,13 @@ class OutputPlan:
     all into place on success. A sidecar that already exists is replaced only when
     `belongs(sidecar)` says it is part of the named file (e.g. the YAML of a ROS map names that
     image); else `check` refuses, so no file the user never named is lost.
+
+    >>> with tempfile.TemporaryDirectory() as tmp:  # a map and its image, written together
+    ...     plan = OutputPlan(); yaml, pgm = plan.add(f"{tmp}/m.yaml"), plan.add(f"{tmp}/m.pgm", False)
+    ...     with plan.write() as t: _ = t[yaml].write_text("image: m.pgm\\n"), t[pgm].write_bytes(b"P5")
+    ...     OutputPlan(targets=[(pgm, False, None, "m2.yaml")]).check()  # a plan not naming m.pgm
+    Traceback (most recent call last):
+    tofmap.validation.OutputError: .../m.pgm: exists and would be replaced by m2.yaml, which ...
     """
 
     inputs: tuple = ()
@@ -371,7 +415,12 @@ class OutputPlan:
 
 
 def writable_target(path) -> Path:
-    """`path` as a Path if a file can be written there (`OutputPlan.check` of one target)."""
+    """`path` as a Path if a file can be written there (`OutputPlan.check` of one target).
+
+    >>> writable_target(tempfile.gettempdir())
+    Traceback (most recent call last):
+    tofmap.validation.OutputError: ...: is a folder, cannot write a file there
+    """
     OutputPlan([], [(Path(path), True, None, None)]).check()
     return Path(path)
 
@@ -382,6 +431,13 @@ def atomic_path(path, suffix: str = ".tmp", inputs=()):
 
     On any error the temporary file is removed and `path` is left as it was. `suffix` ends
     the temporary name (for writers that choose the format by extension).
+
+    >>> with tempfile.TemporaryDirectory() as tmp:  # a write cut short: no trace of it
+    ...     path = Path(tmp) / "map.csv"; _ = path.write_text("old\\n")
+    ...     with contextlib.suppress(KeyboardInterrupt), atomic_path(path) as part:
+    ...         _ = part.write_text("half a ma"); raise KeyboardInterrupt
+    ...     path.read_text(), [p.name for p in Path(tmp).iterdir()]
+    ('old\\n', ['map.csv'])
     """
     plan = OutputPlan(tuple(inputs))
     target = plan.add(path)
