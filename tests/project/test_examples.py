@@ -36,10 +36,6 @@ EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 
 #: examples being written on another branch; to be emptied
 PENDING = (
-    "tofmap.mapping.directional",
-    "tofmap.mapping.intersections",
-    "tofmap.mapping.arcmap",
-    "tofmap.mapping.crossings",
     # the hostile-input sweep's new modules, merged from their branch
     "tofmap.io.baglimits",
     "tofmap.io.lines",

@@ -70,6 +70,8 @@ class ArcMap:
     [1, 1, 2, 2, 3, 3, 4, 4, 5, 5, 5, 5, 4, 4, 3, 3, 2, 2, 1, 1]
     >>> m.votes_at([(0.2, 0.99), (0.2, 0.5), (-0.28, 0.97)]).tolist()
     [5, 0, 1]
+    >>> m.votes_at_pixels([[4, 19], [4, 10], [-6, 19]]).tolist()  # the same, by pixel index
+    [5, 0, 1]
     >>> m.pixel_of([(0.2, 0.99)]).tolist(), m.centres([[4, 19]]).round(4).tolist()
     ([[4, 19]], [[0.225, 0.975]])
     >>> [round(float(v), 4) for v in m.extent()]  # for imshow(m.dense().T, extent=..., origin="lower")

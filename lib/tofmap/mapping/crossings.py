@@ -67,6 +67,8 @@ class Crossings:
     >>> still = Readings(np.zeros((4, 2)), [0.0, 0.1, 0.2, 0.3], np.ones(4))
     >>> Crossings(still, np.radians(15)).grid.n_raw  # one centre: concentric, never paired
     0
+    >>> print(x.too_many(6e7, 5e7))  # the error `exact_angles` raises beyond its limit
+    atm: 5 readings: about 6e+07 arc intersections to hold for the exact medians (~1.8 GB), ...
     """
 
     def __init__(self, readings: Readings, theta0: float, gamma_min: float = 0.0,

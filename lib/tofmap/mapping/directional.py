@@ -21,6 +21,9 @@ a corner run of 300 readings and a room of 3,000, since it scales with the local
 arcs; it removes the readings whose evidence lies off their line of sight, where the DOI
 assumption fails (a corner heard off-axis), and isolated arcs. A fixed count (`tau` = 2,
 the earlier default) stays selectable.
+
+The examples use five transducers 10 cm apart, 1 m below a wall and looking up at it, and a
+sixth reading, alone, 2 m to the right and looking along x (beam +-15 deg, 1 m ranges).
 """
 from __future__ import annotations
 
@@ -70,6 +73,16 @@ def doi_samples(readings: Readings, theta0: float | None = None, delta: float = 
         [max(r - delta, 0), r / cos(theta0) + delta], both ends included.
     points : (m, 2) array
         The samples s + t u, m.
+
+    Examples
+    --------
+    A reading of 1 m up, beam +-15 deg: its window runs from r - delta = 0.98 m to
+    r / cos(15 deg) + delta = 1.0553 m, sampled every half pixel (5 mm):
+
+    >>> r = Readings([(0.0, 0.0)], [np.pi / 2], [1.0], theta0=np.radians(15))
+    >>> reading, t, points = doi_samples(r)
+    >>> len(reading), t[[0, -1]].round(4).tolist(), points[-1].round(4).tolist()
+    (17, [0.98, 1.0553], [0.0, 1.0553])
     """
     theta0 = beam_of(readings, theta0)
     reading, t, x, y = _window_columns(readings, theta0, delta, step)
@@ -172,6 +185,20 @@ def directional(readings: Readings, theta0: float | None = None, delta: float = 
     Returns
     -------
     (N, 2) array: points on the readings' lines of sight, in input order of the readings.
+
+    Examples
+    --------
+    The module's readings: each of the five below the wall gives a point on its line of sight
+    in the wall's row of pixels (y in [0.99, 1.00)); the lone sixth has no other arc to agree
+    with, and is kept only by a fixed threshold of one vote:
+
+    >>> x = np.r_[np.arange(5) * 0.1, 2.0]
+    >>> r = Readings(np.column_stack([x, 0 * x]), np.r_[np.full(5, np.pi / 2), 0.0], np.ones(6),
+    ...              theta0=np.radians(15))
+    >>> directional(r).round(4).tolist()
+    [[0.0, 0.9988], [0.1, 0.9988], [0.2, 0.9988], [0.3, 0.9988], [0.4, 0.9988]]
+    >>> len(directional(r, tau=1)), len(directional(r, variant="nms"))
+    (6, 5)
     """
     h = positive(pixel_size, "pixel_size")
     relative = isinstance(tau, str)
@@ -227,7 +254,20 @@ def votes_needed(readings: Readings, uam: ArcMap, theta0: float | None = None, t
     """The vote count each echo's directional maximum must reach to be kept, (n,) floats:
     the relative rule's max(`TAU_MIN`, share x `arc_support`), or a fixed `tau` for every echo
     (the rule `directional` applies). `support`: the echoes' `arc_support` if known (as
-    `arc_map(..., with_support=True)` gives it for the map of these very echoes)."""
+    `arc_map(..., with_support=True)` gives it for the map of these very echoes).
+
+    Examples
+    --------
+    The module's readings: at most 3 votes along each wall arc, so the relative rule needs
+    max(2, 0.5 x 3) = 2 votes; a fixed `tau` is the same for every echo:
+
+    >>> from tofmap.mapping.arcmap import arc_map
+    >>> x = np.r_[np.arange(5) * 0.1, 2.0]
+    >>> r = Readings(np.column_stack([x, 0 * x]), np.r_[np.full(5, np.pi / 2), 0.0], np.ones(6),
+    ...              theta0=np.radians(15))
+    >>> votes_needed(r, arc_map(r)).tolist(), votes_needed(r, arc_map(r), tau=3).tolist()
+    ([2.0, 2.0, 2.0, 2.0, 2.0, 2.0], [3.0, 3.0, 3.0, 3.0, 3.0, 3.0])
+    """
     r, th = as_readings(readings, "votes_needed", theta0)
     if isinstance(tau, str) and support is None:
         support = arc_support(r, uam, th)
@@ -242,7 +282,20 @@ def _needed(n: int, tau, share: float, support) -> np.ndarray:
 
 def arc_support(readings: Readings, uam: ArcMap, theta0: float | None = None) -> np.ndarray:
     """The largest vote count of `uam` along each echo's own arc, (n,) ints: the evidence
-    for the best-supported reflector the reading could have heard, on or off its LOS."""
+    for the best-supported reflector the reading could have heard, on or off its LOS.
+
+    Examples
+    --------
+    The module's readings: up to 3 of the wall arcs share a pixel (on 1 cm pixels); the lone
+    arc only ever meets itself:
+
+    >>> from tofmap.mapping.arcmap import arc_map
+    >>> x = np.r_[np.arange(5) * 0.1, 2.0]
+    >>> r = Readings(np.column_stack([x, 0 * x]), np.r_[np.full(5, np.pi / 2), 0.0], np.ones(6),
+    ...              theta0=np.radians(15))
+    >>> arc_support(r, arc_map(r)).tolist()
+    [3, 3, 3, 3, 3, 1]
+    """
     r, th = as_readings(readings, "arc_support", theta0)
     arc_id, _, pts = arc_samples(r.sensor_xy, r.range, r.los, th, spacing=uam.pixel_size)
     votes = uam.votes_at(pts)
@@ -272,6 +325,20 @@ def window_maxima(readings: Readings, uam: ArcMap | None = None, theta0: float |
     -------
     points : (n, 2) array, m, one per echo of `readings`, in order
     votes : (n,) int array; `directional` keeps the points with votes >= tau
+
+    Examples
+    --------
+    The module's readings: every window's maximum, the lone reading's (one vote, its own) too:
+
+    >>> from tofmap.mapping.arcmap import arc_map
+    >>> x = np.r_[np.arange(5) * 0.1, 2.0]
+    >>> r = Readings(np.column_stack([x, 0 * x]), np.r_[np.full(5, np.pi / 2), 0.0], np.ones(6),
+    ...              theta0=np.radians(15))
+    >>> points, votes = window_maxima(r)
+    >>> points[[0, 5]].round(4).tolist(), votes.tolist()
+    ([[0.0, 0.9988], [2.9988, 0.0]], [2, 3, 3, 3, 2, 1])
+    >>> window_maxima(r[:1], uam=arc_map(r))[1].tolist()  # the first among all six: 2 votes
+    [2]
     """
     h = positive(pixel_size, "pixel_size")
     r, theta0 = as_readings(readings, "window_maxima", theta0)

@@ -75,7 +75,18 @@ class Intersections:
 
     See Also
     --------
-    intersect_arcs : makes them (an example there).
+    intersect_arcs : makes them (more examples there).
+
+    Examples
+    --------
+    The module's two arcs, as one pair: the first of its two points is valid, the second
+    (below the centre line, behind both transducers) is not:
+
+    >>> X = intersect_arcs([[0, 0]], [1.0], [np.pi / 2], [[1, 0]], [1.0], [np.pi / 2], np.pi / 3)
+    >>> X.i.tolist(), X.j.tolist(), X.points.shape, X.valid.tolist(), np.isnan(X.alpha_i).tolist()
+    ([0], [0], (1, 2, 2), [[True, False]], [[False, True]])
+    >>> np.degrees(X.gamma).round(2).tolist()  # the same crossing angle at both points
+    [[60.0, 60.0]]
     """
 
     i: np.ndarray
