@@ -38,12 +38,7 @@ EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 PENDING = (
     # the hostile-input sweep's new modules, merged from their branch
     "tofmap.io.baglimits",
-    "tofmap.io.lines",
     # the LiDAR readers and the tiled engine, merged from their branch
-    "tofmap.io.chunks",
-    "tofmap.io.e57",
-    "tofmap.io.las",
-    "tofmap.io.pcd",
     "tofmap.tiled.engine",
     "tofmap.tiled.grid",
     "tofmap.tiled.passes",

@@ -49,6 +49,18 @@ class MapChunks:
     "whole"); spans : one (start, stop) per chunk (rows, bytes or points; the scan index for
     E57); dims : columns of each chunk (after a ``dims=2`` projection); n_points : the total
     when the header says it (None for text, known after a pass).
+
+    Examples
+    --------
+    Five rows of a ``.npy`` file, two at a time: three chunks of a memory map, each read only
+    when asked for:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     np.save(Path(tmp) / "m.npy", np.arange(10.0).reshape(5, 2))
+    ...     c = map_chunks(Path(tmp) / "m.npy", chunk_points=2)
+    ...     c.kind, c.spans, c.dims, c.n_points, len(c), c.read(2).tolist()
+    ('rows', ((0, 2), (2, 4), (4, 5)), 2, 5, 3, [[8.0, 9.0]])
     """
 
     path: Path

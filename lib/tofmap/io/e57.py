@@ -56,7 +56,15 @@ def scan_counts(path) -> list[int]:
 
 
 def read_scan(path, index: int) -> np.ndarray:
-    """The valid points of scan `index` of an E57 file, in the file's frame, (n, 3) float64."""
+    """The valid points of scan `index` of an E57 file, in the file's frame, (n, 3) float64.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     read_scan(write_e57(Path(tmp) / "tls.e57", [(0.5, 1.0, 0.25), (1.5, 2.0, 0.25)]), 0).tolist()
+    [[0.5, 1.0, 0.25], [1.5, 2.0, 0.25]]
+    """
     path = existing(path, sized=False)
     e57 = _open(path)
     try:

@@ -37,7 +37,24 @@ def _fail(path, exc) -> FormatError:
 
 def open_las(path):
     """A laspy reader of `path`, its header checked against the file (see the module's notes);
-    only the coordinate layers of a LAZ file are decompressed."""
+    only the coordinate layers of a LAZ file are decompressed.
+
+    Examples
+    --------
+    Three points of 20 bytes (point format 0), then the same file cut short by 10 bytes:
+
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = write_las(Path(tmp.name) / "s.las", [(0.5, 1.0, 0.25), (1.5, 2.0, 0.25), (2.5, 3.0, 0.5)])
+    >>> with open_las(path) as reader:
+    ...     int(reader.header.point_count), reader.header.offsets.tolist()
+    (3, [0.5, 1.0, 0.25])
+    >>> _ = path.write_bytes(path.read_bytes()[:-10])
+    >>> open_las(path)
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: .../s.las: the LAS header claims 3 points (60 bytes) but the file holds 50 bytes of point data: truncated or crafted
+    >>> tmp.cleanup()
+    """
     path = existing(path, sized=False)
     laspy = need("laspy", path)
     size = path.stat().st_size
@@ -64,7 +81,23 @@ def open_las(path):
 
 
 def read_chunk(reader, path, start: int, count: int) -> np.ndarray:
-    """`count` points from index `start` of an open reader, as (n, 3) float64 coordinates."""
+    """`count` points from index `start` of an open reader, as (n, 3) float64 coordinates.
+
+    Examples
+    --------
+    Points 1 and 2 of three; asking for one past the end is an error, not a short chunk:
+
+    >>> import tempfile
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> path = write_las(Path(tmp.name) / "s.las", [(0.5, 1.0, 0.25), (1.5, 2.0, 0.25), (2.5, 3.0, 0.5)])
+    >>> reader = open_las(path)
+    >>> read_chunk(reader, path, 1, 2).tolist()
+    [[1.5, 2.0, 0.25], [2.5, 3.0, 0.5]]
+    >>> read_chunk(reader, path, 2, 2)
+    Traceback (most recent call last):
+    tofmap.validation.FormatError: .../s.las: the LAS header claims 4 points or more but the file holds 3
+    >>> reader.close(); tmp.cleanup()
+    """
     laspy = need("laspy", path)
     try:
         reader.seek(start)

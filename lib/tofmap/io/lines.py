@@ -112,7 +112,18 @@ def content(path, limit: int = MAX_LINE):
 
 def first_content(path):
     """(line number, text) of the first data line, or (None, None) for a file without one;
-    only the head of the file is read (`content` has an example)."""
+    only the head of the file is read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "t.csv").write_text("# a map\\n\\n0,1\\n2,3\\n")
+    ...     _ = (Path(tmp) / "notes.csv").write_text("# only a comment\\n")
+    ...     first_content(Path(tmp) / "t.csv"), first_content(Path(tmp) / "notes.csv")
+    ((3, '0,1'), (None, None))
+    """
     return next(content(path), (None, None))
 
 

@@ -37,6 +37,14 @@ class PcdHeader:
     points : the POINTS count; data : its encoding; offset : the byte where the data start;
     dtype : one row's structured dtype (fields of COUNT > 1 are split, as pypcd4 does);
     columns : the coordinate fields read (``x, y`` and ``z`` when present).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     h = pcd_header(write_pcd(Path(tmp) / "a.pcd", [(0.1, 0.2, 0.3), (1.0, 2.0, 3.0)]))
+    >>> h.points, h.data, h.columns, h.dtype.itemsize  # three float64 fields a row
+    (2, 'binary', ('x', 'y', 'z'), 24)
     """
 
     path: Path
@@ -155,7 +163,19 @@ def pcd_header(path) -> PcdHeader:
 
 
 def coordinates(rows, header: PcdHeader) -> np.ndarray:
-    """The (N, 2|3) float64 coordinates of PCD rows, without the no-return (NaN) points."""
+    """The (N, 2|3) float64 coordinates of PCD rows, without the no-return (NaN) points.
+
+    Examples
+    --------
+    Two rows of x, y and an intensity; the second had no return, and is dropped with a note:
+
+    >>> rows = np.array([(0.5, 1.0, 7), (np.nan, np.nan, 0)], [("x", "f4"), ("y", "f4"), ("i", "u1")])
+    >>> header = PcdHeader(Path("scan.pcd"), 2, "binary", 0, rows.dtype, ("x", "y"))
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     coordinates(rows, header).tolist(), str(caught[0].message)
+    ([[0.5, 1.0]], 'scan.pcd: 1 of 2 points have NaN coordinates (no return) and are dropped')
+    """
     P = np.column_stack([np.asarray(rows[c], dtype=np.float64) for c in header.columns])
     nan = np.isnan(P).any(axis=1)
     if nan.any():
