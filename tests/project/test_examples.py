@@ -39,12 +39,6 @@ PENDING = (
     # the hostile-input sweep's new modules, merged from their branch
     "tofmap.io.baglimits",
     # the LiDAR readers and the tiled engine, merged from their branch
-    "tofmap.tiled.engine",
-    "tofmap.tiled.grid",
-    "tofmap.tiled.passes",
-    "tofmap.tiled.runner",
-    "tofmap.tiled.store",
-    "tofmap.tiled.tiles",
     "tofmap.io.bagmsgs",
     "tofmap.io.laserscan",
     "tofmap.io.rosbag",

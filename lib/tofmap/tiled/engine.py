@@ -45,6 +45,24 @@ class TiledErrors:
     Besides the criteria: ``tiles`` (occupied tiles), ``unresolved`` (points whose neighbour
     lay beyond the halo, found by the second pass), ``grid`` (the `TileGrid`) and the counts
     within each F-score threshold (``f_score(tau)`` for a tau given to `compare_tiled`).
+
+    Examples
+    --------
+    Four points along a line, and Q: the same 0.5 m above, and one more 2 m above the last.
+    Each d_P is 0.5; d_Q is 0.5 four times and 2.0 once, so mean_qp = (4 x 0.5 + 2) / 5 = 0.8;
+    the F-score at 0.5 has precision 4/4 and recall 4/5. On tiles of 1.5 m, the second pass
+    resolves the 7 points whose neighbour may lie beyond their tile's halo:
+
+    >>> from tofmap import metrics
+    >>> P = np.array([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)])
+    >>> Q = np.vstack([P + [0.0, 0.5], [(3.0, 2.0)]])
+    >>> t = compare_tiled(P, Q, taus=(0.5,), target=2, scheduler="synchronous")
+    >>> t.h_pq, t.h_qp, t.mean_qp, t.e_mean, t.chamfer, t.tiles, t.unresolved
+    (0.5, 2.0, 0.8, 0.65, 1.3, 4, 7)
+    >>> t.f_score(0.5)
+    FScore(f=0.888888888888889, precision=1.0, recall=0.8)
+    >>> t.as_dict() == metrics.compare(P, Q).as_dict()
+    True
     """
 
     minimin: float
@@ -163,7 +181,20 @@ def compare_tiled(a, b, *, pixel=None, voxel=None, taus=(), dims=None, scheduler
 
 
 def compare_grid(runner, sources, step, target, halo):
-    """(the grid for `sources`, their point counts): the scan stage, one task per chunk."""
+    """(the grid for `sources`, their point counts): the scan stage, one task per chunk.
+
+    Examples
+    --------
+    Two maps 3 m long, at most 2 points per tile: tiles of 1.5 m (64 cells each); compared as
+    pixels of 0.5 m, the cells are the pixels, tiles of 3 of them:
+
+    >>> from tofmap.tiled.tiles import ArrayChunks
+    >>> P = np.array([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)])
+    >>> maps = [ArrayChunks(P, 2), ArrayChunks(np.vstack([P + [0.0, 0.5], [(3.0, 2.0)]]), 2)]
+    >>> with Runner("synchronous") as run:
+    ...     compare_grid(run, maps, None, 2, None), compare_grid(run, maps, ("pixel", 0.5), 2, None)
+    ((TileGrid(cell=0.0234375, tile=64, halo=4, dims=2), [4, 5]), (TileGrid(cell=1.0, tile=3, halo=1, dims=2), [4, 5]))
+    """
     scans = []
     for src in sources:
         stride = max(1, int((getattr(src, "n_points", None) or SAMPLE * 64) // SAMPLE))

@@ -34,6 +34,23 @@ class TileGrid:
     >>> g = TileGrid(cell=0.5, tile=4, halo=1, dims=2)
     >>> g.side, g.width, g.tile_keys(g.cell_keys(np.array([[0.1, 0.1], [2.1, -0.1]]))).tolist()
     (2.0, 0.5, [[0, 0], [1, -1]])
+
+    Tiles of 2 x 2 m with a halo of 0.5 m: (1.9, 1.0) is in tile (0, 0) and in the halo of
+    tile (1, 0) to its right; (2.1, 0.1) is in tile (1, 0) and in the halos of the tiles to its
+    left and below, across its tile's lower-left corner:
+
+    >>> X = np.array([(0.1, 0.1), (1.9, 1.0), (2.1, 0.1)])
+    >>> core, halo = g.split(X)
+    >>> {k: v.tolist() for k, v in core.items()}, halo[(1, 0)].tolist(), halo[(0, 0)].tolist()
+    ({(0, 0): [0, 1], (1, 0): [2]}, [1], [2])
+    >>> [corner.tolist() for corner in g.box((1, 0))]
+    [[2.0, 0.0], [4.0, 2.0]]
+
+    (2.1, 0.1) is 0.6 from the nearest face of tile (1, 0)'s box grown by the halo,
+    [1.5, 4.5) x [-0.5, 2.5): a neighbour found nearer than that is the nearest of all:
+
+    >>> g.margin(X[2:], (1, 0)).round(6).tolist()
+    [0.6]
     """
 
     cell: float
@@ -119,7 +136,13 @@ def _groups(tiles, mask, offset) -> dict:
 
 
 def key_name(key) -> str:
-    """A tile key as a file name: (3, -1, 0) -> '3_-1_0'."""
+    """A tile key as a file name.
+
+    Examples
+    --------
+    >>> key_name((3, -1, 0))
+    '3_-1_0'
+    """
     return "_".join(str(int(k)) for k in key)
 
 

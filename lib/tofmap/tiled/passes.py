@@ -44,7 +44,17 @@ def _bits(d) -> np.ndarray:
 
 
 def summary(d, taus) -> dict:
-    """The reductions of one tile's distances (see the module's notes)."""
+    """The reductions of one tile's distances (see the module's notes).
+
+    Examples
+    --------
+    1.0, 1.5, 2.0 and 4.0 have the top 16 bits 0x3ff0, 0x3ff8, 0x4000 and 0x4010: one count
+    in each of those bins of the histogram:
+
+    >>> s = summary(np.array([1.0, 1.5, 2.0, 4.0]), taus=(1.5,))
+    >>> s["n"], s["sum"], s["min"], s["max"], s["within"], [hex(b) for b in np.flatnonzero(s["hist"])]
+    (4, 8.5, 1.0, 4.0, [2], ['0x3ff0', '0x3ff8', '0x4000', '0x4010'])
+    """
     return {"n": int(d.size), "sum": float(np.sum(d)), "max": float(d.max()), "min": float(d.min()),
             "within": [int(np.count_nonzero(d <= t)) for t in taus],
             "hist": np.bincount((_bits(d) >> np.uint64(48)).astype(np.int64), minlength=1 << 16)}
@@ -52,7 +62,33 @@ def summary(d, taus) -> dict:
 
 def tile_pass(key, a, b, grid, out, step, taus) -> dict:
     """Both directions for tile `key`: {"p": ..., "q": ...}, each (summary or None when some
-    points are unresolved, the number unresolved); distances saved as ``out/dX/KEY.npy``."""
+    points are unresolved, the number unresolved); distances saved as ``out/dX/KEY.npy``.
+
+    Examples
+    --------
+    Map a has (0.5, 0.5) and (3.5, 0.5), map b (0.5, 1.5) and (10.5, 0.5), on tiles of 4 m
+    with a 1 m halo. In tile (0, 0), (0.5, 0.5) finds (0.5, 1.5) 1 m away, nearer than the
+    faces of the tile's box grown by the halo, [-1, 5) x [-1, 5): resolved. (3.5, 0.5) finds it
+    sqrt(10) = 3.16 away, farther than those faces (1.5): unresolved. In tile (2, 0), b's point
+    has no point of a at all:
+
+    >>> import tempfile
+    >>> from tofmap.tiled.grid import TileGrid
+    >>> from tofmap.tiled.tiles import ArrayChunks, ScratchTiles, merge_boxes, partition
+    >>> g = TileGrid(cell=1.0, tile=4, halo=1, dims=2)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> root, out = Path(tmp.name), Path(tmp.name) / "d"
+    >>> maps = {"a": [(0.5, 0.5), (3.5, 0.5)], "b": [(0.5, 1.5), (10.5, 0.5)]}
+    >>> boxes = {t: merge_boxes([partition(ArrayChunks(np.array(m), 10), 0, g, root / t, None)])
+    ...          for t, m in maps.items()}
+    >>> a, b = ScratchTiles(root / "a", 2), ScratchTiles(root / "b", 2)
+    >>> first = tile_pass((0, 0), a, b, g, out, None, ())
+    >>> first["p"][1], first["q"][0]["max"], np.load(out / "dp" / "0_0.npy").round(4).tolist()
+    (1, 1.0, [1.0, 3.1623])
+    >>> tile_pass((2, 0), a, b, g, out, None, ())
+    {'q': (None, 1)}
+    >>> tmp.cleanup()
+    """
     A, B = reduce_tile(a.load("core", key), step), reduce_tile(b.load("core", key), step)
     result = {}
     for tag, X, other, Y in (("p", A, b, B), ("q", B, a, A)):
@@ -82,7 +118,31 @@ def _box_distance(points, lo, hi) -> np.ndarray:
 def resolve(key, tag, other, boxes, out, step, taus) -> dict:
     """The exact distances of tile `key`'s unresolved points (direction `tag`), searching the
     other map's tiles (`boxes`: {key: (points, lo, hi)}) nearest box first; saves the tile's
-    distances and returns its `summary`."""
+    distances and returns its `summary`.
+
+    Examples
+    --------
+    The maps of `tile_pass`'s example: after the first pass, (3.5, 0.5) of map a keeps
+    sqrt(10) (no point of b nearer in any tile); (10.5, 0.5) of b finds (3.5, 0.5), 7 m away:
+
+    >>> import tempfile
+    >>> from tofmap.tiled.grid import TileGrid
+    >>> from tofmap.tiled.tiles import ArrayChunks, ScratchTiles, merge_boxes, partition
+    >>> g = TileGrid(cell=1.0, tile=4, halo=1, dims=2)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> root, out = Path(tmp.name), Path(tmp.name) / "d"
+    >>> maps = {"a": [(0.5, 0.5), (3.5, 0.5)], "b": [(0.5, 1.5), (10.5, 0.5)]}
+    >>> boxes = {t: merge_boxes([partition(ArrayChunks(np.array(m), 10), 0, g, root / t, None)])
+    ...          for t, m in maps.items()}
+    >>> a, b = ScratchTiles(root / "a", 2), ScratchTiles(root / "b", 2)
+    >>> for key in ((0, 0), (2, 0)):
+    ...     _ = tile_pass(key, a, b, g, out, None, ())
+    >>> round(resolve((0, 0), "p", b, boxes["b"], out, None, ())["max"], 4)
+    3.1623
+    >>> resolve((2, 0), "q", a, boxes["a"], out, None, ())["max"], np.load(out / "dq" / "2_0.npy")
+    (7.0, array([7.]))
+    >>> tmp.cleanup()
+    """
     name = f"{key_name(key)}.npy"
     d = np.load(Path(out) / f"d{tag}" / name)
     U = np.load(Path(out) / f"u{tag}" / name)
@@ -116,7 +176,17 @@ def _slack(lo, hi) -> float:
 
 
 def combine(parts) -> dict:
-    """One direction's reductions from its tiles' summaries."""
+    """One direction's reductions from its tiles' summaries.
+
+    Examples
+    --------
+    Two tiles' summaries (and a tile of no points) give those of all four distances:
+
+    >>> d = np.array([1.0, 1.5, 2.0, 4.0])
+    >>> c = combine([summary(d[:2], (1.5,)), summary(d[2:], (1.5,)), None])
+    >>> c["n"], c["sum"], c["min"], c["max"], c["within"], int(c["hist"].sum())
+    (4, 8.5, 1.0, 4.0, [2], 4)
+    """
     parts = [p for p in parts if p is not None]
     return {"n": sum(p["n"] for p in parts), "sum": math.fsum(p["sum"] for p in parts),
             "max": max(p["max"] for p in parts), "min": min(p["min"] for p in parts),
@@ -127,7 +197,20 @@ def combine(parts) -> dict:
 def level_pass(path, hists, gathers) -> tuple[list, list]:
     """One file's part of a selection level: for each (shift, prefix) of `hists`, the
     histogram of the next 16 bits of the distances whose bits >> shift are `prefix`; for each
-    of `gathers`, those distances themselves."""
+    of `gathers`, those distances themselves.
+
+    Examples
+    --------
+    The distances 1.0 (bits 0x3ff0 0000 ...) and 1.5 (0x3ff8 0000 ...): below the prefix
+    0x3ff0 the next 16 bits of 1.0 are 0; the prefix 0x3ff8 gathers 1.5 itself:
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     np.save(Path(tmp) / "d.npy", np.array([1.0, 1.5]))
+    ...     hists, gathered = level_pass(Path(tmp) / "d.npy", [(48, 0x3FF0)], [(48, 0x3FF8)])
+    >>> np.flatnonzero(hists[0]).tolist(), gathered[0].tolist()
+    ([0], [1.5])
+    """
     bits = _bits(np.load(path))
     out_h, out_g = [], []
     for shift, prefix in hists:
@@ -150,7 +233,20 @@ def _locate(hist, k) -> tuple[int, int, int]:
 
 def select(runner, files, hist, ranks, desc="median") -> dict:
     """{k: the exact k-th smallest distance (0-based)} over the distance `files`, from their
-    combined top-16-bit histogram `hist`."""
+    combined top-16-bit histogram `hist`.
+
+    Examples
+    --------
+    The smallest and the largest of four distances in two files:
+
+    >>> import tempfile
+    >>> from tofmap.tiled.runner import Runner
+    >>> d = np.array([1.0, 1.5, 2.0, 4.0])
+    >>> with tempfile.TemporaryDirectory() as tmp, Runner("synchronous") as run:
+    ...     np.save(Path(tmp) / "a.npy", d[:2]); np.save(Path(tmp) / "b.npy", d[2:])
+    ...     select(run, [Path(tmp) / "a.npy", Path(tmp) / "b.npy"], summary(d, ())["hist"], [0, 3])
+    {0: 1.0, 3: 4.0}
+    """
     state = {}
     for k in ranks:
         b, r, count = _locate(hist, k)
@@ -179,7 +275,20 @@ def select(runner, files, hist, ranks, desc="median") -> dict:
 
 
 def median(runner, files, combined, desc="median") -> float:
-    """numpy's median of the distances in `files` (n = combined["n"]), exactly."""
+    """numpy's median of the distances in `files` (n = combined["n"]), exactly.
+
+    Examples
+    --------
+    Four distances in two files: the mean of the two middle ones, (1.5 + 2.0) / 2:
+
+    >>> import tempfile
+    >>> from tofmap.tiled.runner import Runner
+    >>> d = np.array([1.0, 1.5, 2.0, 4.0])
+    >>> with tempfile.TemporaryDirectory() as tmp, Runner("synchronous") as run:
+    ...     np.save(Path(tmp) / "a.npy", d[:2]); np.save(Path(tmp) / "b.npy", d[2:])
+    ...     median(run, [Path(tmp) / "a.npy", Path(tmp) / "b.npy"], summary(d, ()))
+    1.75
+    """
     n = combined["n"]
     ranks = sorted({(n - 1) // 2, n // 2})
     v = select(runner, files, combined["hist"], ranks, desc)

@@ -26,6 +26,14 @@ class Runner:
     >>> with Runner("synchronous") as run:
     ...     run.map(pow, [(2, 3), (3, 2)], "powers")
     [8, 9]
+
+    Without ``with``, `close` ends a cluster the runner started (Dask's local schedulers
+    have none: nothing to close):
+
+    >>> run = Runner("synchronous")
+    >>> run.workers, run.map(max, [(1, 5)])
+    (1, [5])
+    >>> run.close()
     """
 
     def __init__(self, scheduler=None, n_workers: int | None = None, memory_limit=None,

@@ -29,7 +29,23 @@ FORMAT, VERSION = "tofmap-tiles", 1
 
 
 def open_store(path):
-    """(StoreTiles, (grid, step)) for a tiled store, or None when `path` is not one."""
+    """(StoreTiles, (grid, step)) for a tiled store, or None when `path` is not one.
+
+    Examples
+    --------
+    Four points 1 m apart, at most 2 to a tile: three tiles of 1.5 m; a folder that is not a
+    store gives None:
+
+    >>> import tempfile
+    >>> from tofmap.tiled import write_store
+    >>> P = np.array([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     ref = write_store(P, Path(tmp) / "ref.zarr", target=2, scheduler="synchronous")
+    ...     store, (grid, step) = open_store(ref)
+    ...     empty = open_store(tmp)
+    >>> store.keys, store.points, grid.side, step, empty
+    (((0, 0), (1, 0), (2, 0)), 4, 1.5, None, None)
+    """
     path = Path(path)
     if not (path.is_dir() and (path / "zarr.json").is_file()):
         return None

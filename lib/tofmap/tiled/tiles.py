@@ -53,14 +53,31 @@ class ArrayChunks:
 
 def prepare(points, step) -> np.ndarray:
     """A chunk's points as the comparison uses them: `step` ("pixel", s) gives each point's
-    pixel index (as float), anything else leaves them as they are."""
+    pixel index (as float), anything else leaves them as they are.
+
+    Examples
+    --------
+    >>> X = np.array([(0.1, 0.1), (1.9, 1.0)])
+    >>> prepare(X, ("pixel", 0.5)).tolist(), prepare(X, ("voxel", 0.5)) is X
+    ([[0.0, 0.0], [3.0, 2.0]], True)
+    """
     if step and step[0] == "pixel":
         return pixel_index(points, step[1]).astype(np.float64)
     return points
 
 
 def reduce_tile(points, step) -> np.ndarray:
-    """A tile's points after the cell step: its distinct pixels, or its voxel centroids."""
+    """A tile's points after the cell step: its distinct pixels, or its voxel centroids.
+
+    Examples
+    --------
+    A pixel met twice counts once; two points in one voxel of 0.5 become their centroid:
+
+    >>> reduce_tile(np.array([(0.0, 0.0), (0.0, 0.0), (1.0, 2.0)]), ("pixel", 0.5)).tolist()
+    [[0.0, 0.0], [1.0, 2.0]]
+    >>> reduce_tile(np.array([(0.1, 0.1), (0.3, 0.3), (1.0, 2.0)]), ("voxel", 0.5)).tolist()
+    [[0.2, 0.2], [1.0, 2.0]]
+    """
     if not step or not len(points):
         return points
     if step[0] == "pixel":
@@ -71,7 +88,15 @@ def reduce_tile(points, step) -> np.ndarray:
 
 
 def scan(source, i: int, step, stride: int):
-    """(count, lower corner, upper corner, every `stride`-th point) of chunk i, for the grid."""
+    """(count, lower corner, upper corner, every `stride`-th point) of chunk i, for the grid.
+
+    Examples
+    --------
+    >>> src = ArrayChunks(np.array([(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0), (4.0, 4.0)]), 3)
+    >>> n, lo, hi, sample = scan(src, 0, None, 2)
+    >>> n, lo.tolist(), hi.tolist(), sample.tolist()
+    (3, [0.0, 0.0], [2.0, 2.0], [[0.0, 0.0], [2.0, 2.0]])
+    """
     P = prepare(source.read(i), step)
     if not len(P):
         return 0, None, None, P
@@ -80,7 +105,25 @@ def scan(source, i: int, step, stride: int):
 
 def partition(source, i: int, grid, root, step) -> dict:
     """Save chunk i's pieces by tile under `root`; return {tile key: (core points, lower
-    corner, upper corner)} of its core pieces."""
+    corner, upper corner)} of its core pieces.
+
+    Examples
+    --------
+    Five points on the diagonal in chunks of 3, on tiles of 2 m with a 0.5 m halo: (2, 2) sits
+    at the corner of tile (1, 1), so it is also in the halo of tile (0, 0):
+
+    >>> import tempfile
+    >>> from tofmap.tiled.grid import TileGrid
+    >>> g = TileGrid(cell=0.5, tile=4, halo=1, dims=2)
+    >>> src = ArrayChunks(np.array([(0.0, 0.0), (1.0, 1.0), (2.0, 2.0), (3.0, 3.0), (4.0, 4.0)]), 3)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     parts = [partition(src, i, g, tmp, None) for i in range(len(src))]
+    ...     tiles = ScratchTiles(Path(tmp), 2)
+    ...     tiles.load("core", (0, 0)).tolist(), tiles.load("halo", (0, 0)).tolist()
+    ([[0.0, 0.0], [1.0, 1.0]], [[2.0, 2.0]])
+    >>> [{k: n for k, (n, lo, hi) in part.items()} for part in parts]  # points by tile, per chunk
+    [{(0, 0): 2, (1, 1): 1}, {(1, 1): 1, (2, 2): 1}]
+    """
     P = prepare(source.read(i), step)
     core, halo = grid.split(P)
     out = {}
@@ -96,7 +139,18 @@ def partition(source, i: int, grid, root, step) -> dict:
 
 
 def merge_boxes(results) -> dict:
-    """{tile key: (points, lower corner, upper corner)} of a map from `partition`'s results."""
+    """{tile key: (points, lower corner, upper corner)} of a map from `partition`'s results.
+
+    Examples
+    --------
+    Tile (1, 1) had a point in each of two chunks: 2 points, and the box of both:
+
+    >>> parts = [{(0, 0): (2, np.zeros(2), np.ones(2)), (1, 1): (1, np.full(2, 2.0), np.full(2, 2.0))},
+    ...          {(1, 1): (1, np.full(2, 3.0), np.full(2, 3.0))}]
+    >>> n, lo, hi = merge_boxes(parts)[(1, 1)]
+    >>> n, lo.tolist(), hi.tolist()
+    (2, [2.0, 2.0], [3.0, 3.0])
+    """
     boxes = {}
     for part in results:
         for key, (n, lo, hi) in part.items():
@@ -110,7 +164,21 @@ def merge_boxes(results) -> dict:
 
 @dataclasses.dataclass(frozen=True)
 class ScratchTiles:
-    """The pieces `partition` wrote under `root`, by tile."""
+    """The pieces `partition` wrote under `root`, by tile.
+
+    Examples
+    --------
+    A tile's pieces, in chunk order; a tile with none is empty (`partition` has more):
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     for i, piece in enumerate(([(0.0, 1.0)], [(2.0, 3.0)])):
+    ...         (Path(tmp) / "core" / "0_0").mkdir(parents=True, exist_ok=True)
+    ...         np.save(Path(tmp) / "core" / "0_0" / f"{i:07d}.npy", np.array(piece))
+    ...     tiles = ScratchTiles(Path(tmp), 2)
+    ...     tiles.load("core", (0, 0)).tolist(), tiles.load("halo", (0, 0)).shape
+    ([[0.0, 1.0], [2.0, 3.0]], (0, 2))
+    """
 
     root: Path
     dims: int
@@ -126,7 +194,21 @@ class ScratchTiles:
 @dataclasses.dataclass(frozen=True)
 class StoreTiles:
     """The tiles of a Zarr store written by `tofmap.tiled.store.write_store`; also readable as
-    chunks (one per tile's core points), to be tiled again on another grid."""
+    chunks (one per tile's core points), to be tiled again on another grid.
+
+    Examples
+    --------
+    Four points 1 m apart, at most 2 to a tile: three tiles, (0, 0) holding two points:
+
+    >>> import tempfile
+    >>> from tofmap.tiled import open_store, write_store
+    >>> P = np.array([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0), (3.0, 0.0)])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     store, _ = open_store(write_store(P, Path(tmp) / "ref.zarr", target=2,
+    ...                                       scheduler="synchronous"))
+    ...     len(store), store.read(0).tolist(), store.load("halo", (0, 0)).shape
+    (3, [[0.0, 0.0], [1.0, 0.0]], (0, 2))
+    """
 
     path: Path
     dims: int
