@@ -409,7 +409,7 @@ def nearest_both(P, Q, workers: int = -1):
 
     Examples
     --------
-    P has a point 3 m beyond Q's end; Q's two points are each next to one of P's:
+    P's second point lies 3 m beyond Q's end; both of Q's points are nearest to P's first:
 
     >>> (dp, ip), (dq, iq) = nearest_both([(0.0, 0.0), (4.0, 0.0)], [(0.0, 0.5), (1.0, 0.0)])
     >>> dp.tolist(), ip.tolist(), dq.tolist(), iq.tolist()

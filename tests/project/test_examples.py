@@ -36,9 +36,8 @@ EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 
 #: examples being written on another branch; to be emptied
 PENDING = (
-    # the hostile-input sweep's new modules, merged from their branch
+    # the ROS bag readers
     "tofmap.io.baglimits",
-    # the LiDAR readers and the tiled engine, merged from their branch
     "tofmap.io.bagmsgs",
     "tofmap.io.laserscan",
     "tofmap.io.rosbag",

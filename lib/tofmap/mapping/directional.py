@@ -328,7 +328,8 @@ def window_maxima(readings: Readings, uam: ArcMap | None = None, theta0: float |
 
     Examples
     --------
-    The module's readings: every window's maximum, the lone reading's (one vote, its own) too:
+    The module's readings: every window's maximum, the lone reading's (one vote, its own) too;
+    the first reading alone has only its own vote, among all six 2:
 
     >>> from tofmap.mapping.arcmap import arc_map
     >>> x = np.r_[np.arange(5) * 0.1, 2.0]
@@ -337,8 +338,8 @@ def window_maxima(readings: Readings, uam: ArcMap | None = None, theta0: float |
     >>> points, votes = window_maxima(r)
     >>> points[[0, 5]].round(4).tolist(), votes.tolist()
     ([[0.0, 0.9988], [2.9988, 0.0]], [2, 3, 3, 3, 2, 1])
-    >>> window_maxima(r[:1], uam=arc_map(r))[1].tolist()  # the first among all six: 2 votes
-    [2]
+    >>> window_maxima(r[:1])[1].tolist(), window_maxima(r[:1], uam=arc_map(r))[1].tolist()
+    ([1], [2])
     """
     h = positive(pixel_size, "pixel_size")
     r, theta0 = as_readings(readings, "window_maxima", theta0)

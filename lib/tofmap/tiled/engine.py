@@ -185,7 +185,7 @@ def compare_grid(runner, sources, step, target, halo):
 
     Examples
     --------
-    Two maps 3 m long, at most 2 points per tile: tiles of 1.5 m (64 cells each); compared as
+    Two maps 3 m long, at most 2 points of each to a tile: tiles of 1.5 m (64 cells); compared as
     pixels of 0.5 m, the cells are the pixels, tiles of 3 of them:
 
     >>> from tofmap.tiled.tiles import ArrayChunks
