@@ -68,6 +68,8 @@ def read_scan(path, index: int) -> np.ndarray:
     path = existing(path, sized=False)
     e57 = _open(path)
     try:
+        if not 0 <= int(index) < e57.scan_count:
+            raise InputError(f"{shown(path)}: has {e57.scan_count} scan(s); there is no scan {index}")
         check_limit("points", int(e57.get_header(index).point_count), path,
                     f"the E57 scan {index}'s points")
         data = e57.read_scan(index, transform=True, ignore_missing_fields=True)

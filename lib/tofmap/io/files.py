@@ -175,7 +175,7 @@ def decode_text(data: bytes, path) -> str:
     """UTF-8 text (a leading byte-order mark dropped); undecodable bytes are a FormatError
     naming the line.
 
-    >>> decode_text(b"x,y\\n1,\\xff\\n", "a.csv")
+    >>> decode_text(b"\\xef\\xbb\\xbfx,y\\n1,\\xff\\n", "a.csv")      # after a byte-order mark too
     Traceback (most recent call last):
     tofmap.validation.FormatError: a.csv: not UTF-8 text (byte 0xff on line 2)
     """
@@ -184,8 +184,9 @@ def decode_text(data: bytes, path) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        line = data.count(b"\n", 0, exc.start) + 1
-        raise FormatError(f"{shown(path)}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line "
+        at = exc.start + (3 if data.startswith(b"\xef\xbb\xbf") else 0)  # counted after the BOM
+        line = data.count(b"\n", 0, at) + 1
+        raise FormatError(f"{shown(path)}: not UTF-8 text (byte 0x{data[at]:02x} on line "
                           f"{line})") from None
 
 

@@ -87,8 +87,9 @@ def lines(path, limit: int = MAX_LINE):
         try:
             text = raw.decode("utf-8-sig" if no == 1 else "utf-8")
         except UnicodeDecodeError as exc:
+            at = exc.start + (3 if no == 1 and raw.startswith(b"\xef\xbb\xbf") else 0)
             raise FormatError(f"{shown(path)}: line {no} is not UTF-8 text (byte "
-                              f"0x{raw[exc.start]:02x})") from None
+                              f"0x{raw[at]:02x})") from None
         yield no, text
 
 

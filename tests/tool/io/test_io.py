@@ -232,3 +232,17 @@ def test_text_header_rule_keeps_every_data_line(tmp_path, capsys, content, expec
     assert io.read_map(tmp_path / "m.csv").tolist() == expected
     assert cli.main(["compare", str(tmp_path / "m.csv"), str(tmp_path / "m.csv"), "--format", "json"]) == 0
     assert f'"points_a": {len(expected)}' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("data, where", [(b"\xef\xbb\xbfx,y\n1,\xff\n", "byte 0xff on line 2"),
+                                         (b"\xef\xbb\xbf\xff", "byte 0xff on line 1")])
+def test_a_bad_byte_after_a_byte_order_mark_is_named_where_it_is(data, where, tmp_path):
+    from tofmap.io import files, lines
+    from tofmap.validation import FormatError
+
+    with pytest.raises(FormatError, match=where):
+        files.decode_text(data, "a.csv")
+    path = tmp_path / "a.csv"
+    path.write_bytes(data)
+    with pytest.raises(FormatError, match="byte 0xff"):
+        list(lines.lines(path))

@@ -160,3 +160,13 @@ def test_text_chunks_explain_a_bad_cell_and_nan(tmp_path):
     path.write_text("x,y\n1,2\nnan,3\n")
     with pytest.raises(FormatError, match="NaN or infinite"):
         map_chunks(path).read(0)
+
+
+def test_an_e57_scan_index_past_the_last_scan_is_named(tmp_path):
+    pytest.importorskip("pye57")
+    from tofmap.io.e57 import read_scan, write_e57
+    from tofmap.validation import InputError
+
+    path = write_e57(tmp_path / "one.e57", [(0.0, 0.0, 1.0), (1.0, 0.0, 1.0)])
+    with pytest.raises(InputError, match="has 1 scan"):
+        read_scan(path, 1)
