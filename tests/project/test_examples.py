@@ -36,31 +36,11 @@ EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 
 #: examples being written on another branch; to be emptied
 PENDING = (
-    "tofmap.neighbours",
-    "tofmap.mapping.directional",
-    "tofmap.mapping.intersections",
-    "tofmap.mapping.arcmap",
-    "tofmap.mapping.crossings",
-    # the hostile-input sweep's new modules, merged from their branch
+    # the ROS bag readers
     "tofmap.io.baglimits",
-    "tofmap.io.lines",
-    # the LiDAR readers and the tiled engine, merged from their branch
-    "tofmap.io.chunks",
-    "tofmap.io.e57",
-    "tofmap.io.las",
-    "tofmap.io.pcd",
-    "tofmap.tiled.engine",
-    "tofmap.tiled.grid",
-    "tofmap.tiled.passes",
-    "tofmap.tiled.runner",
-    "tofmap.tiled.store",
-    "tofmap.tiled.tiles",
     "tofmap.io.bagmsgs",
-    "tofmap.io.files",
     "tofmap.io.laserscan",
     "tofmap.io.rosbag",
-    "tofmap.validation",
-    "tofmap.scoring.align",
 )
 
 EXAMPLE = re.compile(r"^\s*>>>", re.M)

@@ -56,10 +56,20 @@ def scan_counts(path) -> list[int]:
 
 
 def read_scan(path, index: int) -> np.ndarray:
-    """The valid points of scan `index` of an E57 file, in the file's frame, (n, 3) float64."""
+    """The valid points of scan `index` of an E57 file, in the file's frame, (n, 3) float64.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     read_scan(write_e57(Path(tmp) / "tls.e57", [(0.5, 1.0, 0.25), (1.5, 2.0, 0.25)]), 0).tolist()
+    [[0.5, 1.0, 0.25], [1.5, 2.0, 0.25]]
+    """
     path = existing(path, sized=False)
     e57 = _open(path)
     try:
+        if not 0 <= int(index) < e57.scan_count:
+            raise InputError(f"{shown(path)}: has {e57.scan_count} scan(s); there is no scan {index}")
         check_limit("points", int(e57.get_header(index).point_count), path,
                     f"the E57 scan {index}'s points")
         data = e57.read_scan(index, transform=True, ignore_missing_fields=True)

@@ -87,8 +87,9 @@ def lines(path, limit: int = MAX_LINE):
         try:
             text = raw.decode("utf-8-sig" if no == 1 else "utf-8")
         except UnicodeDecodeError as exc:
+            at = exc.start + (3 if no == 1 and raw.startswith(b"\xef\xbb\xbf") else 0)
             raise FormatError(f"{shown(path)}: line {no} is not UTF-8 text (byte "
-                              f"0x{raw[exc.start]:02x})") from None
+                              f"0x{raw[at]:02x})") from None
         yield no, text
 
 
@@ -112,7 +113,18 @@ def content(path, limit: int = MAX_LINE):
 
 def first_content(path):
     """(line number, text) of the first data line, or (None, None) for a file without one;
-    only the head of the file is read (`content` has an example)."""
+    only the head of the file is read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     _ = (Path(tmp) / "t.csv").write_text("# a map\\n\\n0,1\\n2,3\\n")
+    ...     _ = (Path(tmp) / "notes.csv").write_text("# only a comment\\n")
+    ...     first_content(Path(tmp) / "t.csv"), first_content(Path(tmp) / "notes.csv")
+    ((3, '0,1'), (None, None))
+    """
     return next(content(path), (None, None))
 
 
