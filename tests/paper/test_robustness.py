@@ -91,3 +91,13 @@ def test_the_model_document_lists_every_range_as_the_code_samples_it():
     from tests.helpers import ROOT
 
     assert robustness.ranges_table() in (ROOT / "docs" / "model.md").read_text(encoding="utf-8")
+
+
+def test_a_method_that_keeps_nothing_has_a_row_without_criteria_and_its_run_is_left_out():
+    from tofmap.paper import runs as runs_
+
+    rows = runs_.run_rows((Model(methods={3: {"tau": 10**9}}), 1, 20081, {"draw": 0}))
+    by = {r["method"]: r for r in rows}
+    assert by[3]["n_p"] == 0 and "e_mean" not in by[3] and by[1]["e_mean"] > 0
+    df = pd.DataFrame(rows, columns=["draw", *runs_.ROW_COLUMNS])
+    assert robustness.empty_runs(df).to_dict("records") == [{"draw": 0, "seed": 20081}]

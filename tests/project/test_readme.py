@@ -5,7 +5,9 @@ an edit of the README is tested as it stands. Each runs in a fresh temporary fol
 input files it names are first written:
 
 - a Python snippet's free names (used, never assigned or imported, not builtins) are point
-  maps in metres, e.g. ``my_map_m`` and ``reference_m``: a noisy wall and its true line;
+  maps in metres, e.g. ``my_map_m`` and ``reference_m``: a noisy wall and its true line; the
+  map files its string literals name (``"my_map.csv"``, ``"laser.ply"``) are such maps, written
+  in the format of their extension;
 - ``tofmap compare A B`` gets two such maps, written in the format of each file's extension;
 - ``tofmap map READINGS`` gets sonar readings of a wall: a readings CSV, or a sonar log
   (YAML manifest and its CSV tables) for ``.yaml``;
@@ -14,7 +16,9 @@ input files it names are first written:
 - files named after ``--out`` or ``--plot`` are outputs, and must exist after the command.
 
 The command lines of one fenced block run in turn in one folder, as a user would type them:
-a file that an earlier line wrote is used as it is, not made again.
+a file that an earlier line wrote is used as it is, not made again. They run as the README
+says to run them: in a fresh shell that has sourced the project's ``.venv/bin/activate`` (so
+``tofmap`` is the one on that PATH), when the project has its ``.venv``.
 """
 from __future__ import annotations
 
@@ -150,20 +154,44 @@ def free_names(code: str) -> set[str]:
     return used - bound - set(dir(builtins))
 
 
+MAP_SUFFIXES = (".csv", ".txt", ".npy", ".ply", ".yaml", ".pcd")
+
+
+def map_files(code: str) -> list[str]:
+    """The map files a snippet's string literals name."""
+    return sorted({n.value for n in ast.walk(ast.parse(code)) if isinstance(n, ast.Constant)
+                   and isinstance(n.value, str) and n.value.lower().endswith(MAP_SUFFIXES)})
+
+
 @pytest.mark.parametrize("code", python_snippets())
 def test_python_snippet_runs(code, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
+    for k, name in enumerate(map_files(code)):
+        io.write_map(tmp_path / name, wall_map(seed=k, noise=0.01 * (1 - k % 2)))
     namespace = {name: wall_map(seed=k) for k, name in enumerate(sorted(free_names(code)))}
     exec(compile(code, "README.md", "exec"), namespace)
     printed = capsys.readouterr().out
     assert "Traceback" not in printed
 
 
+ACTIVATE = README.parent / ".venv" / "bin" / "activate"
+
+
+def as_typed(words: list[str]) -> list[str]:
+    """The command as a user runs it after `make`: a fresh shell that sources the project's
+    .venv/bin/activate (PATH otherwise the system's), or this interpreter's ``-m tofmap``
+    where the project has no .venv."""
+    if not ACTIVATE.is_file():
+        return [sys.executable, "-m", "tofmap", *words[1:]]
+    return ["env", "-i", f"HOME={Path.home()}", "PATH=/usr/local/bin:/usr/bin:/bin", "bash", "--noprofile",
+            "--norc", "-c", f". {shlex.quote(str(ACTIVATE))} && {shlex.join(words)}"]
+
+
 @pytest.mark.parametrize("block", command_blocks())
 def test_command_lines_run(block, tmp_path):
     for words in block:
         outputs = prepare(words, tmp_path)
-        out = subprocess.run([sys.executable, "-m", "tofmap", *words[1:]], cwd=tmp_path,
+        out = subprocess.run(as_typed(words), cwd=tmp_path,
                              capture_output=True, text=True, timeout=DEADLINE)
         assert out.returncode == 0, f"{shlex.join(words)} exited {out.returncode}:\n{out.stderr}"
         assert "Traceback" not in out.stderr
@@ -178,3 +206,20 @@ def test_input_makers_cover_the_readme_formats(tmp_path):
         assert len(io.read_map(tmp_path / name)) > 10
     write_readings(tmp_path / "log.yaml")
     assert len(sonarlog.read_log(tmp_path / "log.yaml").to_readings()) == len(wall_readings())
+
+
+def test_the_readme_tables_are_the_committed_ensembles():
+    """Every table of results in the README is what the committed data give, to the digit."""
+    from tofmap.paper import ensemble, results, robustness, tables, variants, verdicts
+
+    text = README.read_text(encoding="utf-8")
+    ens, paper = ensemble.load_ensemble(), results.paper_tables()
+    for criterion in ("e_mean", "h_pq", "h_qp", "e_median"):
+        assert tables.markdown_table(ens, paper, criterion) in text, criterion
+    runs, draws, _ = robustness.load()
+    var = variants.load_variants()
+    table = verdicts.verdict_table(tables.conclusion_shares(ens), robustness.summary(runs),
+                                   robustness.effects(runs, draws),
+                                   tables.variant_shares(var[var.variant.isin(verdicts.SOURCED_VARIANTS)]))
+    claims = results.conclusions(paper)["claim"]
+    assert verdicts.markdown(table, claims) in text

@@ -34,7 +34,7 @@ from .results import HOLDS
 from .runs import ROW_COLUMNS, Model, run_jobs
 
 #: Models drawn, and fresh seeds per experiment each model is run on.
-N_DRAWS, N_DRAW_SEEDS = 50, 4
+N_DRAWS, N_DRAW_SEEDS = 50, 2
 #: The seeds of the model ensemble (the same for every draw: common random numbers).
 DRAW_SEEDS = tuple(range(600000, 600000 + N_DRAW_SEEDS))
 #: The seed of the Latin hypercube.
@@ -228,10 +228,21 @@ def load(directory=None) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
             pd.read_csv(directory / DRAWS_FILE), json.loads((directory / META_FILE).read_text()))
 
 
+def empty_runs(runs: pd.DataFrame) -> pd.DataFrame:
+    """The (draw, seed) runs in which some method kept no point to score (its row has n_p = 0
+    and no criteria): the paper's tables are undefined there, so `outcomes` leaves them out."""
+    bad = runs[runs["e_mean"].isna()]
+    return bad[["draw", "seed"]].drop_duplicates().reset_index(drop=True)
+
+
 def outcomes(runs: pd.DataFrame) -> pd.DataFrame:
-    """Each conclusion's verdict on every (draw, seed): rows (draw, seed index), columns C1-C6."""
+    """Each conclusion's verdict on every (draw, seed): rows (draw, seed index), columns C1-C6.
+    Runs with an empty map (`empty_runs`) are left out, in every experiment of that seed."""
     from .tables import conclusions_by_seed
 
+    bad = set(map(tuple, empty_runs(runs).to_numpy()))
+    if bad:
+        runs = runs[[(d, s) not in bad for d, s in zip(runs["draw"], runs["seed"])]]
     parts = []
     for draw, rows in runs.groupby("draw"):
         v = conclusions_by_seed(rows.drop(columns="draw"))
@@ -280,7 +291,7 @@ def effects(runs: pd.DataFrame, draws_: pd.DataFrame, level: float = LEVEL) -> p
 
 __all__ = ["N_DRAWS", "N_DRAW_SEEDS", "DRAW_SEEDS", "LHS_SEED", "RUNS_FILE", "DRAWS_FILE", "META_FILE",
            "Parameter", "PARAMETERS", "ranges_table", "draws", "model_of", "inputs_hash", "run", "write", "load",
-           "outcomes", "summary", "effects"]
+           "empty_runs", "outcomes", "summary", "effects"]
 
 if __name__ == "__main__":
     for path in write():

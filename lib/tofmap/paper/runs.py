@@ -129,11 +129,32 @@ def _rows(res, **keys) -> list[dict]:
 
 def run_rows(job) -> list[dict]:
     """The rows (one per method, `ROW_COLUMNS` plus the job's tags) of one run: job =
-    (model, experiment, seed, tags dict)."""
+    (model, experiment, seed, tags dict). A method that keeps no point inside the common view
+    (possible at the edges of the model ensemble's ranges) has a row with n_p = 0 and no
+    criteria (NaN): its errors are undefined, not large."""
     model, experiment, seed, tags = job
     d = model.generate(experiment, seed)
-    return _rows(run_experiment(d, params=model.methods), seed=seed, experiment=experiment,
-                 model_key=model.key(experiment), **tags)
+    keys = dict(seed=seed, experiment=experiment, model_key=model.key(experiment), **tags)
+    try:
+        return _rows(run_experiment(d, params=model.methods), **keys)
+    except ValueError as exc:
+        if not _empty(exc):
+            raise
+    rows = []
+    for m in facts.METHOD_NUMBERS:
+        try:
+            rows += _rows(run_experiment(d, methods=(m,), params=model.methods), **keys)
+        except ValueError as exc:
+            if not _empty(exc):
+                raise
+            rows.append({**keys, "method": m, "n_p": 0})
+    return rows
+
+
+def _empty(exc: ValueError) -> bool:
+    """Whether `exc` says a map had no point to score: none at all (`validation.as_points`) or
+    none inside the reference sensor's view (`scoring.views.crop_to_common_view`)."""
+    return "is empty" in str(exc) or "no point of P lies inside" in str(exc)
 
 
 def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=()) -> pd.DataFrame:

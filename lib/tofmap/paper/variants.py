@@ -9,8 +9,8 @@ Three kinds (`VARIANTS`, each a `runs.Model`):
   the noise-trigger rate 0.33 /s and the roughness fitted on 8 seeds), the same with the
   rough-surface echo at the first surface only (the model before the later-bounce echo), and
   the steps from the earlier model to this one;
-- **what-ifs** outside the sourced ranges, to measure a mechanism: the ring firing every 4 or
-  12 ms (far faster than Nomadic's documented 60 ms), noise triggers at the highest rate the
+- **what-ifs** outside the sourced ranges, to measure a mechanism: the ring firing every 4 ms
+  (far faster than Nomadic's documented 60 ms), noise triggers at the highest rate the
   paper's one clean corner run allows (`calibration.rate_bound`, 90 % likelihood ratio), and at rates
   far above it (`WHAT_IF_RATES`), to measure how many pose-to-pose outliers C1 needs;
 - **the specular-only model** of earlier versions (`sim.sonar.SPECULAR_MODEL`).
@@ -34,7 +34,7 @@ from .runs import ROW_COLUMNS, Model, run_jobs
 from .sim import materials, sonar
 
 #: Seeds per experiment of each variant (the ensemble's first ones).
-N_VARIANT_SEEDS = 50
+N_VARIANT_SEEDS = 30
 #: The file of the variants' rows in data/.
 VARIANTS_FILE = "results_variants.csv"
 #: Columns of data/results_variants.csv.
@@ -42,7 +42,7 @@ VARIANT_COLUMNS = ["variant", *ROW_COLUMNS]
 
 #: Noise-trigger rates (1/s) far above what the corner evidence allows, to measure how many
 #: outliers that change from pose to pose the paper's C1 needs.
-WHAT_IF_RATES = (3.0, 10.0)
+WHAT_IF_RATES = (10.0,)
 #: The noise-trigger rate and roughness (m) of the earlier model, fitted on 8 seeds.
 EARLIER_TRIGGER_RATE = 0.33
 EARLIER_ROUGHNESS = {"painted_wall": 0.2e-3, "smooth_wood": 0.05e-3, "cardboard": 0.3e-3}
@@ -79,8 +79,6 @@ def _what_ifs() -> dict:
     return {
         "what-if: the ring fires every 4 ms": replace(
             nominal, sonar=replace(nominal.sonar, firing_interval=0.004)),
-        "what-if: the ring fires every 12 ms": replace(
-            nominal, sonar=replace(nominal.sonar, firing_interval=0.012)),
         "noise triggers at the corner evidence's bound": replace(
             nominal, sonar=replace(nominal.sonar, trigger_rate=rate_bound())),
         **{f"what-if: noise triggers at {rate:g} /s": replace(
