@@ -370,7 +370,7 @@ def mountings_file_in_degrees_read_as_radians(folder, mp):
             ["bag2log", "x.bag", "--mountings", "ring.csv", "--out", "x.yaml"])
 
 
-# -- issue 15: a missing optional reader --------------------------------------------------
+# -- a missing optional reader --------------------------------------------------
 @case(MissingExtraError, "a.ply: reading or writing PLY needs the 'files' extra: pip install 'tofmap[files]'")
 def ply_without_plyfile(folder, mp):
     mp.setitem(sys.modules, "plyfile", None)
