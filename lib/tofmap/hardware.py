@@ -149,8 +149,13 @@ PIONEER2DX_SONARS_MM_DEG = (
     (190, -80, -30), (155, -115, -50), (115, -130, -90))
 #: ARIA reports a sonar range of 0 to 5000 mm (RosAria's ``getRange``): 5.0 m means no echo.
 PIONEER_MAX_RANGE = 5.0
+#: The Pioneer 3-DX's laser (the SICK LMS200 of its laser option) as ARIA's ``p3dx.p`` gives
+#: it (``Section Laser parameters``: ``LaserX 18``, ``LaserY 0``, ``LaserTh 0``): x mm,
+#: y mm, heading deg in the robot frame.
+PIONEER3DX_LASER_MM_DEG = (18, 0, 0)
 
 __all__ = ["F0", "A", "PULSE_CYCLES", "RATED_RANGE", "T_ROOM", "speed_of_sound", "C", "theta0",
            "THETA0", "NOMAD200_RING_SIZE", "NOMAD200_RING_RADIUS", "NOMAD200_RING",
            "SENSUS200_MIN_RANGE", "SENSUS200_MAX_RANGE", "nomad200_sensor_angle",
-           "PIONEER3DX_SONARS_MM_DEG", "PIONEER2DX_SONARS_MM_DEG", "PIONEER_MAX_RANGE"]
+           "PIONEER3DX_SONARS_MM_DEG", "PIONEER2DX_SONARS_MM_DEG", "PIONEER_MAX_RANGE",
+           "PIONEER3DX_LASER_MM_DEG"]

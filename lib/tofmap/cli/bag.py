@@ -137,8 +137,10 @@ def run(args) -> int:
         note(f"{shown(args.bag)}: {share:.0%} of the readings repeat their transducer's previous value "
              f"({why}): the log says drop_repeats: true (--keep-repeats keeps them)")
     elif share > rosbag.REPEAT_SHARE:
+        why = "--keep-repeats" if keep else (f"the {preset.name} driver does not republish stale "
+                                             "values; --drop-repeats drops them")
         note(f"{shown(args.bag)}: {share:.0%} of the readings repeat their transducer's previous value; "
-             "kept (--keep-repeats)")
+             f"kept ({why})")
     plan.check()
     sonarlog.write_log(out, log.poses, log.mountings, log.ranges, log.max_range, inputs=inputs,
                        **log.options)

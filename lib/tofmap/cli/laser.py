@@ -8,18 +8,28 @@ from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, input_fil
 
 HELP = """\
 Turn a bag's sensor_msgs/LaserScan messages, the robot's poses and the laser's mounting
-(from /tf or /tf_static, else --laser-mount) into the reference point map the criteria
-compare with (x, y in metres, one point per beam that hit something: ranges at or beyond the
-scan's range_max, inf and NaN are dropped). Beside it, REF_view.csv records the laser's pose
-and field of view at each scan, for `tofmap compare --crop`. Needs the 'files' extra.
+(--laser-mount, else /tf or /tf_static, else the --robot preset's documented one, said on
+stderr) into the reference point map the criteria compare with (x, y in metres, one point
+per beam that hit something: ranges at or beyond the scan's range_max, inf and NaN are
+dropped). Beside it, REF_view.csv records the laser's pose and field of view at each scan,
+for `tofmap compare --crop`. Needs the 'files' extra.
+
+Laser timing: a laser driver may stamp its scans late against the odometry; the walls then
+smear as the robot turns. The offset that makes the map sharpest (fewest occupied 1 cm
+cells, searched from -0.2 to 0.2 s in 5 ms steps and refined) is estimated and reported on
+stderr, and applied only when it is clearly better than none (fewer cells by more than 3
+times the count's own noise; docs/file_formats.md). --laser-delay SECONDS sets it (0: none).
 
 examples:
-  tofmap bag2laser pioneer.bag --out laser.csv
+  tofmap bag2laser pioneer.bag --robot pioneer3dx --out laser.csv
   tofmap bag2laser run.bag --scan /scan --odom /pose --laser-mount 0.018,0,0 --out laser.csv
+  tofmap bag2laser run.bag --laser-mount 0.018,0,0 --laser-delay 0.07 --out laser.csv
 """
 
 
 def add_parser(sub) -> None:
+    from ..io.robots import ROBOTS
+
     b = sub.add_parser("bag2laser", help="ROS bag laser scans -> reference map (needs 'files')",
                        description=HELP, formatter_class=FORMATTER)
     b.add_argument("bag", metavar="BAG", help="a ROS 1 .bag file or a ROS 2 bag folder")
@@ -28,6 +38,10 @@ def add_parser(sub) -> None:
     b.add_argument("--odom", metavar="TOPIC", help="the pose topic")
     b.add_argument("--laser-mount", metavar="X,Y,ANGLE",
                    help="the laser's mounting in the robot frame (m, m, rad), if /tf lacks it")
+    b.add_argument("--robot", choices=ROBOTS, help="a robot preset: its documented laser "
+                   "mounting, used when the bag's /tf has none (docs/file_formats.md)")
+    b.add_argument("--laser-delay", metavar="SECONDS", help="how late the laser's stamps are "
+                   "against the odometry, s (default: estimated, applied when clearly better)")
     b.add_argument("--base-frame", metavar="FRAME", help="the robot's frame in /tf")
     add_limit_options(b, bags=True)
     b.set_defaults(run=run)
@@ -53,14 +67,49 @@ def run(args) -> int:
                              f"{brief(args.laser_mount)}")
         if abs(mount[2]) > 2 * np.pi or max(abs(mount[0]), abs(mount[1])) > 2.0:
             raise UsageError(f"--laser-mount: {brief(args.laser_mount)} is not in metres and radians")
+    delay = None
+    if args.laser_delay is not None:
+        try:
+            delay = float(args.laser_delay)
+        except ValueError:
+            delay = np.nan
+        if not (np.isfinite(delay) and abs(delay) <= 10.0):
+            raise UsageError(f"--laser-delay: expected seconds (a number within +-10), got "
+                             f"{brief(args.laser_delay)}")
+    preset = None
+    if args.robot:
+        from ..io.robots import robot
+
+        preset = robot(args.robot).laser()
+        if preset is None:
+            raise UsageError(f"--robot: the preset {args.robot} documents no laser mounting; give "
+                             "--laser-mount X,Y,ANGLE")
     with naming(args.bag):
         points, view, report = laserscan.read_laser_bag(args.bag, args.scan, args.odom, mount,
-                                                        args.base_frame)
+                                                        args.base_frame, preset_mount=preset,
+                                                        delay=delay)
+    name = shown(args.bag)
+    if report["preset"]:
+        x, y, a = preset[0]
+        note(f"{name}: no laser mounting in /tf: the {args.robot} preset's is used, x {x:g} m, "
+             f"y {y:g} m, angle {a:g} rad ({report['mount']})")
+    est = report["delay"]
+    if isinstance(est, float):
+        note(f"{name}: laser stamps taken as {est * 1000:.1f} ms late against the odometry "
+             "(--laser-delay)")
+    elif est.accepted:
+        note(f"{name}: the laser's stamps run {est.delay * 1000:.1f} ms late against the odometry "
+             f"(the sharpest map: {est.cells_best:.0f} occupied 1 cm cells against "
+             f"{est.cells_zero:.0f} with no offset): applied (--laser-delay 0 not to)")
+    else:
+        note(f"{name}: laser timing: the sharpest map lies at {est.delay * 1000:.1f} ms, not "
+             f"clearly better than none ({est.why}): no offset applied (--laser-delay sets one)")
     if report["dropped_scans"]:
-        note(f"{shown(args.bag)}: {report['dropped_scans']} scans outside the pose times were "
-             "dropped")
+        note(f"{name}: {report['dropped_scans']} scans outside the pose times were dropped")
     plan.check()
     laserscan.write_reference(out, points, view, inputs=inputs)
+    applied = est if isinstance(est, float) else est.applied
     print(shown(f"{len(points)} laser points from {report['scans']} scans (mounting: "
-                f"{report['mount']}) -> {out}, view -> {laserscan.view_path(out)}"))
+                f"{report['mount']}; laser delay {applied * 1000:.1f} ms) -> {out}, view -> "
+                f"{laserscan.view_path(out)}"))
     return EXIT_OK

@@ -212,27 +212,41 @@ def _check_values(path, poses, scans, mount, laser_topic, pose_topic) -> None:
 
 
 def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_frame=None,
-                   interpolation: str = "linear"):
+                   interpolation: str = "linear", *, preset_mount=None, delay=None):
     """The laser reference of a ROS bag: (points (N, 2) m, view table, report).
 
     The scans of `scan_topic` (the one LaserScan topic when not named), the robot's pose at
     each scan's time from `odom_topic` (interpolated; scans outside the poses' times are
     dropped), and the laser's mounting `mount` = (x, y, angle), m and rad, or, when not
-    given, from ``/tf``/``/tf_static`` (base frame to the scans' frame).
+    given, from ``/tf``/``/tf_static`` (base frame to the scans' frame), or else
+    `preset_mount` = ((x, y, angle), where it comes from), a robot preset's.
+
+    The laser's time offset against the odometry (`tofmap.io.laserdelay`): `delay` = None
+    estimates it and applies it only when it is clearly better; a number (s, the stamps late
+    by it) applies that. A scan stamped t is placed at the pose of t - delay.
+
+    The report holds ``laser`` and ``pose`` (the topics), ``mount`` (where the mounting came
+    from), ``preset`` (True when it is the preset's), ``scans``, ``dropped_scans``, and
+    ``delay``: the `laserdelay.DelayEstimate`, or the given offset (a float).
 
     See Also
     --------
     scan_points : the geometry, with an example that needs no bag.
     write_reference : writes the points and the view for ``tofmap compare --crop``.
-    synthbag.write_pioneer_bag : a bag to try it on (notebook 10 runs the three commands).
+    synthbag.write_pioneer_bag : a bag to try it on (its example reads one).
     """
     from . import bagmsgs as msgs
+    from .laserdelay import estimate_delay
     from .rosbag import bag_topics, choose, open_bag
     from .sonarlog import interpolate_poses
 
     scans, poses, tf, child, frame, beams = [], [], msgs.TfTree(), None, None, 0
     with open_bag(path) as reader:
         topics = bag_topics(reader)
+        if scan_topic is None and not any(t.kind == "laser" for t in topics):
+            raise FormatError(f"{shown(path)}: the bag has no sensor_msgs/LaserScan topic (it has "
+                              f"{'; '.join(str(t) for t in topics) or 'no topics'}): no laser "
+                              "reference can be made from it")
         laser = choose(topics, ("laser",), scan_topic, "laser", "--scan", path)[0]
         if laser.kind != "laser":
             raise FormatError(f"{shown(path)}: {laser} is not a sensor_msgs/LaserScan topic")
@@ -251,7 +265,7 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
                 check_limit("points", beams, path, "the laser's beams")
             else:
                 tf.add(msg)
-    report = {"laser": str(laser), "pose": str(pose)}
+    report = {"laser": str(laser), "pose": str(pose), "preset": False}
     if not scans:
         raise FormatError(f"{shown(path)}: no messages on the laser topic {shown(laser.topic)}")
     if not poses:
@@ -259,30 +273,43 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
     base = (base_frame or child or "base_link").lstrip("/")
     if mount is None:
         mount = tf.lookup(base, frame) if frame else None
-        if mount is None:
+        if mount is not None:
+            report["mount"] = f"/tf ({shown(base)} to {shown(frame)})"
+        elif preset_mount is not None:
+            mount, report["mount"], report["preset"] = preset_mount[0], preset_mount[1], True
+        else:
             raise FormatError(f"{shown(path)}: the laser's mounting is unknown (no /tf from "
                               f"{shown(base)} to {shown(frame or 'its frame')}): give --laser-mount "
-                              "X,Y,ANGLE")
-        report["mount"] = f"/tf ({shown(base)} to {shown(frame)})"
+                              "X,Y,ANGLE, or --robot NAME for a preset's")
     else:
         report["mount"] = "given"
     table = pd.DataFrame(poses, columns=["t", "x", "y", "theta"]).drop_duplicates("t").sort_values("t")
+    table = table.reset_index(drop=True)
     _check_values(path, table, scans, mount, laser.topic, pose.topic)
-    t = np.array([sc[0] for sc in scans])
-    at = interpolate_poses(table.reset_index(drop=True), t, interpolation, f"{shown(path)}: poses")
+    stamps = np.array([sc[0] for sc in scans])
+    fields = pd.DataFrame([sc[1:5] for sc in scans],
+                          columns=["angle_min", "angle_increment", "range_min", "range_max"])
+    ranges = [sc[5] for sc in scans]
+    if delay is None:
+        report["delay"] = estimate_delay(table, stamps, fields, ranges, mount, interpolation)
+        shift = report["delay"].applied
+    else:
+        shift = report["delay"] = float(delay)
+    t = stamps - shift
+    at = interpolate_poses(table, t, interpolation, f"{shown(path)}: poses")
     inside = ~np.isnan(at[:, 0])
     if not inside.any():
         raise FormatError(f"{shown(path)}: no laser scan falls within the pose times")
     report["scans"], report["dropped_scans"] = int(inside.sum()), int((~inside).sum())
-    kept = [sc for sc, ok in zip(scans, inside) if ok]
-    frame_ = pd.DataFrame({"x": at[inside, 0], "y": at[inside, 1], "theta": at[inside, 2],
-                           "angle_min": [sc[1] for sc in kept], "angle_increment": [sc[2] for sc in kept],
-                           "range_min": [sc[3] for sc in kept], "range_max": [sc[4] for sc in kept]})
-    points, laser_pose = scan_points(frame_, [sc[5] for sc in kept], mount)
+    kept = fields[inside].reset_index(drop=True)
+    frame_ = kept.assign(x=at[inside, 0], y=at[inside, 1], theta=at[inside, 2])
+    kept_ranges = [r for r, ok in zip(ranges, inside) if ok]
+    points, laser_pose = scan_points(frame_, kept_ranges, mount)
     if not len(points):
         raise FormatError(f"{shown(path)}: every laser range is out of range (no surface seen)")
     first = frame_["angle_min"].to_numpy()
-    last = first + np.array([sc[2] * max(len(sc[5]) - 1, 1) for sc in kept])
+    last = first + np.array([step * max(len(r) - 1, 1)
+                             for step, r in zip(frame_["angle_increment"], kept_ranges)])
     view = pd.DataFrame({"t": t[inside], "x": laser_pose[:, 0], "y": laser_pose[:, 1],
                          "theta": laser_pose[:, 2], "angle_min": np.minimum(first, last),
                          "angle_max": np.maximum(first, last), "range_max": frame_["range_max"]})

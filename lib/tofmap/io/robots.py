@@ -58,6 +58,23 @@ class Robot:
     max_range: float        # the driver's no-echo value, m (readings >= it are no echo)
     republishes: bool       # the driver republishes stale values: drop repeats by default
     source: str
+    laser_mount: tuple | None = None   # the laser's (x m, y m, angle rad), when documented
+    laser_source: str = ""
+
+    def laser(self):
+        """(the laser's mounting (x, y, angle; m, m, rad), where it comes from), or None when
+        the preset documents no laser.
+
+        Examples
+        --------
+        >>> robot("pioneer3dx").laser()
+        ((0.018, 0.0, 0.0), 'robot preset pioneer3dx (ARIA p3dx.p: LaserX 18, LaserY 0, LaserTh 0)')
+        >>> robot("nomad200").laser() is None
+        True
+        """
+        if self.laser_mount is None:
+            return None
+        return tuple(self.laser_mount), f"robot preset {self.name} ({self.laser_source})"
 
     def table(self) -> pd.DataFrame:
         """The mountings as a table with columns sensor_id, x, y, angle (m, rad).
@@ -91,10 +108,13 @@ def _nomad():
 def _pioneers():
     aria = "ARIA p3dx.p (SonarUnit lines); p2os sip.cpp (republishes); RosAria getRange (0-5000 mm)"
     p3dx, p2dx = hw.PIONEER3DX_SONARS_MM_DEG, hw.PIONEER2DX_SONARS_MM_DEG
+    laser = {"laser_mount": _mm_deg([hw.PIONEER3DX_LASER_MM_DEG])[0][1:],
+             "laser_source": "ARIA p3dx.p: LaserX {}, LaserY {}, LaserTh {}".format(
+                 *hw.PIONEER3DX_LASER_MM_DEG)}
     return [Robot("pioneer3dx", "Pioneer 3-DX front ring, 8 sonars at +90 ... -90 deg",
-                  _mm_deg(p3dx[:8]), hw.THETA0, hw.PIONEER_MAX_RANGE, True, aria),
+                  _mm_deg(p3dx[:8]), hw.THETA0, hw.PIONEER_MAX_RANGE, True, aria, **laser),
             Robot("pioneer3dx-16", "Pioneer 3-DX front and rear rings, 16 sonars",
-                  _mm_deg(p3dx), hw.THETA0, hw.PIONEER_MAX_RANGE, True, aria),
+                  _mm_deg(p3dx), hw.THETA0, hw.PIONEER_MAX_RANGE, True, aria, **laser),
             Robot("pioneer2dx", "Pioneer 2-DX front ring, 8 sonars at +90 ... -90 deg",
                   _mm_deg(p2dx), hw.THETA0, hw.PIONEER_MAX_RANGE, True,
                   "p2os robot_params.cpp (p2dx_params); p2os sip.cpp (republishes)")]

@@ -16,6 +16,8 @@ drop them (``drop_repeats: true``); the log itself keeps every value.
 from __future__ import annotations
 
 import re
+import tempfile
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,9 +25,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, InputError, NotAFileError, clip
+from ..validation import FormatError, InputError, InputWarning, NotAFileError, clip
 from . import bagmsgs as msgs
 from .baglimits import bag_files, bounded_decompression, check_chunks
+from .bagrecover import needs_recovery, recover
 from .files import check_limit, existing, need, shown
 from .sonarlog import MOUNTING_COLUMNS, POSE_COLUMNS, RANGE_COLUMNS, SonarLog
 
@@ -90,9 +93,18 @@ def open_bag(path):
 
     path = _bag_path(path)
     default = get_typestore(Stores.LATEST)
-    with bounded_decompression(path):
+    with bounded_decompression(path), tempfile.TemporaryDirectory(prefix="tofmap-bag-") as tmp:
+        source = path
+        if needs_recovery(path):  # an unfinished recording: an indexed copy of its records
+            try:
+                source, text = recover(path, Path(tmp) / "recovered.bag")
+            except (InputError, MemoryError):
+                raise
+            except Exception as exc:
+                raise _bag_error(path, exc, "not indexed, and its records could not be read") from None
+            warnings.warn(f"{shown(path)}: {text}", InputWarning, stacklevel=3)
         try:
-            reader = AnyReader([path], default_typestore=default)
+            reader = AnyReader([source], default_typestore=default)
             reader.open()
         except (InputError, MemoryError):  # a limit, a file that is no regular file
             raise
@@ -242,7 +254,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
         wanted = {t.topic for t in sonar} | {pose.topic} | {t.topic for t in topics if t.kind == "tf"}
         conns = [c for c in reader.connections if c.topic in wanted]
         poses, rows, clouds, tf = [], [], [], msgs.TfTree()
-        frames, max_ranges, fovs, child = {}, [], [], None
+        frames, max_ranges, fovs, child, widths = {}, [], [], None, set()
         for conn, timestamp, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == pose.topic:
@@ -261,6 +273,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
                 fovs.append(float(msg.field_of_view))
             elif kind == "array":
                 values = np.asarray(msg.ranges, float)
+                widths.add(len(values))
                 check_limit("readings", len(rows) + len(values), path, "the bag's sonar readings")
                 rows.extend((t, i, float(r)) for i, r in enumerate(values))
             else:
@@ -272,6 +285,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
         report["mountings"] = "given"
     elif robot is not None:
         table, report["mountings"] = robot.table(), f"robot preset {robot.name}"
+        _check_preset(path, robot, sonar, widths, {ids[t.topic] for t in sonar if t.kind == "range"})
     elif frames and all(tf.lookup(base, f) is not None for f in frames.values() if f):
         table = pd.DataFrame([(i, *tf.lookup(base, f)) for i, f in sorted(frames.items())],
                              columns=list(MOUNTING_COLUMNS))
@@ -311,6 +325,23 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
     options["drop_repeats"] = drop
     return (SonarLog(poses.reset_index(drop=True), table, ranges, max_range, options, shown(path)),
             report)
+
+
+def _check_preset(path, robot, sonar, widths, range_ids) -> None:
+    """A preset whose transducers are not the sonar messages' is the wrong robot: its
+    mountings would be given to other transducers, its no-echo value to another driver."""
+    n = len(robot.mountings)
+    topics = shown(", ".join(t.topic for t in sonar))
+    if widths and widths != {n}:
+        held = " or ".join(str(w) for w in sorted(widths))
+        raise FormatError(f"{shown(path)}: the sonar messages on {topics} hold {held} ranges, but the "
+                          f"preset {robot.name} has {n} transducers: not this robot's preset (give "
+                          "the right --robot, or --mountings FILE)")
+    missing = sorted(range_ids - {m[0] for m in robot.mountings})
+    if missing:
+        raise FormatError(f"{shown(path)}: the Range topics {topics} give sensor ids {missing[:10]}, "
+                          f"which the preset {robot.name} ({n} transducers) lacks: not this robot's "
+                          "preset (give the right --robot, or --mountings FILE)")
 
 
 def _cloud_ranges(clouds, table, tf, base, report):

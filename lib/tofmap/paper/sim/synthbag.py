@@ -13,7 +13,12 @@ the driver's own habits:
   repeats of the transducer's previous value (p2os ``sip.cpp``);
 - ranges in whole millimetres (the firmware's unit), 5.0 m when no echo came back;
 - ``/pose`` (``nav_msgs/Odometry``) at 10 Hz, and ``/tf_static`` with the laser's mounting
-  (``base_link`` -> ``laser``), as a launch file's static transform publisher gives it.
+  (``base_link`` -> ``laser``), as a launch file's static transform publisher gives it; a
+  bag recorded without that launch file has none (``tf_static=False``);
+- optionally, the laser's timestamps late against the odometry by a known ``laser_delay``
+  (s): a laser driver that stamps a scan when its last byte arrives, not when it was taken,
+  so that the scan taken at t carries the stamp t + laser_delay (what ``tofmap bag2laser``
+  estimates and corrects).
 
 The laser is modelled on a Hokuyo URG-04LX [lit: its data sheet: 240 deg, 0.36 deg steps,
 0.02-5.6 m, 10 Hz, +-1 cm to 1 m and 1 % of range beyond]. Poses are exact (no odometry error), so what the criteria
@@ -71,10 +76,11 @@ def trajectory(dt: float = 0.02):
     return np.arange(len(poses)) * dt, poses
 
 
-def simulate_run(seed: int = 0, duration: float | None = None):
+def simulate_run(seed: int = 0, duration: float | None = None, laser_mount=LASER_MOUNT):
     """The run's recorded streams: a dict of ``poses`` (t, x, y, theta at 10 Hz), ``sonar``
     (t, (8,) ranges per cycle, m), ``fresh`` ((n, 8) bool, the values fired in that cycle),
-    ``scans`` (t, ranges per scan) and the laser's parameters."""
+    ``scans`` (t, ranges per scan, taken at t) and the laser's parameters; the laser sits at
+    `laser_mount` (x, y, angle in the robot frame, m, m, rad)."""
     from ...io.robots import robot
     from .laser import scan
     from .robot import Firings
@@ -111,7 +117,7 @@ def simulate_run(seed: int = 0, duration: float | None = None):
         fresh.append(new)
     kc = np.rint(cycles / (t[1] - t[0])).astype(int)
     lp = _laser_params()
-    lm = np.asarray(LASER_MOUNT)
+    lm = np.asarray(laser_mount, dtype=float)
     cp = poses[kc]
     c, s = np.cos(cp[:, 2]), np.sin(cp[:, 2])
     laser = np.column_stack([cp[:, 0] + c * lm[0] - s * lm[1], cp[:, 1] + s * lm[0] + c * lm[1],
@@ -127,16 +133,29 @@ def simulate_run(seed: int = 0, duration: float | None = None):
             "readings": readings}
 
 
-def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: bool = False):
+def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: bool = False, *,
+                      laser_delay: float = 0.0, tf_static: bool = True, laser_mount=LASER_MOUNT):
     """Write the run as a ROS 1 bag (``path``, a .bag file) or a ROS 2 bag (a folder):
     ``/sonar`` (p2os_msgs/SonarArray), ``/pose`` (nav_msgs/Odometry), ``/scan``
-    (sensor_msgs/LaserScan) and ``/tf_static``. Returns `path`."""
+    (sensor_msgs/LaserScan) and, with `tf_static`, ``/tf_static`` holding `laser_mount`.
+    Every scan is stamped (and recorded) `laser_delay` seconds after it was taken. Returns
+    `path`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io import laserscan
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     bag = write_pioneer_bag(Path(tmp) / "p.bag", duration=3.0, tf_static=False)
+    ...     laserscan.read_laser_bag(bag, mount=LASER_MOUNT)[0].shape[1]
+    2
+    """
     from ...io.files import need
 
     need("rosbags", path)
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-    run = simulate_run(seed, duration)
+    run = simulate_run(seed, duration, laser_mount)
     ts = get_typestore(Stores.ROS2_HUMBLE if ros2 else Stores.ROS1_NOETIC)
     ts.register(get_types_from_msg(SONAR_ARRAY_MSG, SONAR_ARRAY))
     if "tf2_msgs/msg/TFMessage" not in ts.fielddefs:  # the ROS 1 store lacks it
@@ -164,16 +183,20 @@ def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: 
         from rosbags.rosbag1 import Writer
         writer, ser = Writer(path), ts.serialize_ros1
     with writer:
-        conn = {name: writer.add_connection(topic, kind, typestore=ts) for name, topic, kind in (
-            ("tf", "/tf_static", "tf2_msgs/msg/TFMessage"), ("pose", "/pose", "nav_msgs/msg/Odometry"),
-            ("sonar", "/sonar", SONAR_ARRAY), ("scan", "/scan", "sensor_msgs/msg/LaserScan"))}
+        topics = [("pose", "/pose", "nav_msgs/msg/Odometry"), ("sonar", "/sonar", SONAR_ARRAY),
+                  ("scan", "/scan", "sensor_msgs/msg/LaserScan")]
+        if tf_static:
+            topics.insert(0, ("tf", "/tf_static", "tf2_msgs/msg/TFMessage"))
+        conn = {name: writer.add_connection(topic, kind, typestore=ts) for name, topic, kind in topics}
         t0 = run["poses"][0][0]
-        mount = T["geometry_msgs/msg/TransformStamped"](
-            header=header(t0, "base_link"), child_frame_id="laser",
-            transform=T["geometry_msgs/msg/Transform"](
-                translation=vec(x=LASER_MOUNT[0], y=LASER_MOUNT[1], z=0.3), rotation=quat(LASER_MOUNT[2])))
-        msg = T["tf2_msgs/msg/TFMessage"](transforms=[mount])
-        writer.write(conn["tf"], int(t0 * 1e9), ser(msg, msg.__msgtype__))
+        if tf_static:
+            mount = T["geometry_msgs/msg/TransformStamped"](
+                header=header(t0, "base_link"), child_frame_id="laser",
+                transform=T["geometry_msgs/msg/Transform"](
+                    translation=vec(x=float(laser_mount[0]), y=float(laser_mount[1]), z=0.3),
+                    rotation=quat(float(laser_mount[2]))))
+            msg = T["tf2_msgs/msg/TFMessage"](transforms=[mount])
+            writer.write(conn["tf"], int(t0 * 1e9), ser(msg, msg.__msgtype__))
         zero = T["geometry_msgs/msg/Twist"](linear=vec(x=0.0, y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.0))
         for (t, pose), (_, ranges), (_, beams) in zip(zip(*run["poses"]), zip(*run["sonar"]),
                                                       zip(*run["scans"])):
@@ -189,12 +212,13 @@ def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: 
                                    ranges=np.asarray(ranges, dtype=np.float64))
             angles = lp.angles()
             laser = T["sensor_msgs/msg/LaserScan"](
-                header=header(t, "laser"), angle_min=float(angles[0]),
+                header=header(t + laser_delay, "laser"), angle_min=float(angles[0]),
                 angle_max=float(angles[-1]), angle_increment=float(angles[1] - angles[0]),
                 time_increment=0.0, scan_time=CYCLE, range_min=lp.r_min, range_max=lp.r_max,
                 ranges=np.asarray(beams, dtype=np.float32), intensities=np.zeros(0, np.float32))
-            for name, m in (("pose", odom), ("sonar", sonar), ("scan", laser)):
+            for name, m in (("pose", odom), ("sonar", sonar)):
                 writer.write(conn[name], ns, ser(m, m.__msgtype__))
+            writer.write(conn["scan"], int(round((t + laser_delay) * 1e9)), ser(laser, laser.__msgtype__))
     return path
 
 
