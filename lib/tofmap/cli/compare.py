@@ -160,9 +160,10 @@ def compare_maps(path_a, path_b, pixel=None, align=False, taus=(), read_as=None,
     if not align and getattr(args, "trim", None) is not None:
         raise UsageError("--trim: applies with --align")
     readings = max_range = None
+    counts = {}
     if method:
         params = method_params(method, args.param)
-        readings, max_range = load_readings(path_a, args, no_echo="mark")
+        readings, max_range = load_readings(path_a, args, no_echo="mark", counts=counts)
         A = map_readings(readings, method, params, path_a)
         if dims == 3:
             raise UsageError("--dims 3: a sonar map is 2-D")
@@ -176,18 +177,25 @@ def compare_maps(path_a, path_b, pixel=None, align=False, taus=(), read_as=None,
         if A.shape[1] != 2:
             raise UsageError("--crop: works on 2-D maps (use --dims 2)")
         views = _views(args, readings, max_range, Path(path_b))
+    read_a, read_b = int(len(A)), int(len(B))
+    voxel = voxel_size(getattr(args, "voxel", None))
     ev = evaluate(A, B, p_view=views[0], q_view=views[1],
                   align=align and ({} if trim is None else {"trim": trim}),
-                  voxel=voxel_size(getattr(args, "voxel", None)), pixel_size=pixel,
-                  names=names, guard=_guard(path_a, path_b))
+                  voxel=voxel, pixel_size=pixel, names=names, guard=_guard(path_a, path_b))
     if ev.alignment is not None:
         for text in ev.alignment.warnings:
             note(text)
     alignment = None if ev.alignment is None else ev.alignment.summary()
+    if alignment is not None:
+        # the criteria without the motion, on the same cropped maps: what --align changed
+        plain = evaluate(ev.map_points, ev.reference_points, voxel=voxel, pixel_size=pixel,
+                         names=names, guard=_guard(path_a, path_b))
+        alignment["criteria_before"] = {c.key: plain.errors.as_dict()[c.key] for c in CRITERIA}
     cropped = ({"dropped_a": ev.dropped_p, "dropped_b": ev.dropped_q,
                 "laser_view": views[1] is not None} if crop else None)
     A, B, P, Q, errors = ev.map_points, ev.reference_points, ev.P, ev.Q, ev.errors
     record = {"map_a": str(path_a), "map_b": str(path_b), "method": method,
+              "readings": counts or None, "read_a": read_a, "read_b": read_b,
               "points_a": int(len(A)), "points_b": int(len(B)),
               "units": "pixels" if pixel else "file units", "pixel_size": pixel,
               "cropped": crop, "crop": cropped, "aligned": bool(align), "alignment": alignment}
@@ -197,31 +205,75 @@ def compare_maps(path_a, path_b, pixel=None, align=False, taus=(), read_as=None,
     return record, P, Q, errors
 
 
+def _unit(rec) -> str:
+    return "px" if rec["pixel_size"] else "file units"
+
+
+def _compared(rec, n) -> str:
+    if rec["pixel_size"]:
+        return f"{n} distinct pixels of {rec['pixel_size']:g} compared"
+    return f"{n} points compared" + (" (voxel centroids)" if rec.get("voxel") else "")
+
+
+def alignment_lines(rec) -> list[str]:
+    """What --align did: its motion (in file units, and in pixels with --pixel), and which
+    criteria it improved and which it worsened, by how much (it minimises the trimmed error,
+    not any criterion)."""
+    al, unit = rec["alignment"], _unit(rec)
+    move = ", ".join(f"{v:.6g}" for v in al["translation"])
+    if rec["pixel_size"]:
+        move += " file units = " + ", ".join(f"{v / rec['pixel_size']:.3g}" for v in al["translation"]) + " px"
+    else:
+        move += " file units"
+    lines = [f"A aligned to B by trimmed ICP (trim {al['trim']:g}): rotation {al['rotation_deg']:.4f} deg, "
+             f"translation ({move}), fitness {al['fitness']:.3f} (share of A within the inlier distance)"]
+    if not al["accepted"]:
+        lines.append("  the motion did not lower the trimmed error (ICP's criterion): motion rejected, A kept "
+                     "in place")
+        return lines
+    lines.append(f"  the motion lowered the trimmed error (ICP's criterion, file units) from "
+                 f"{al['trimmed_error_before']:.4g} to {al['trimmed_error_after']:.4g}; against no motion:")
+    better, worse, same = [], [], []
+    for c in CRITERIA:
+        before, after = al["criteria_before"][c.key], rec[c.key]
+        text = f"{c.label_for('A', 'B')} {before:.4g} -> {after:.4g} {unit}"
+        (better if after < before else worse if after > before else same).append(text)
+    lines.append(f"  improved: {'; '.join(better) or 'none'}")
+    lines.append(f"  worsened: {'; '.join(worse) or 'none'}")
+    if same:
+        lines.append(f"  unchanged: {'; '.join(t.split(' ')[0] for t in same)}")
+    return lines
+
+
 def format_table(rec) -> str:
     unit = rec["units"] + (f" of {rec['pixel_size']:g}" if rec["pixel_size"] else "")
-    made = f", mapped by {rec['method']}" if rec.get("method") else ""
-    lines = [f"A: {rec['map_a']}  ({rec['points_a']} points{made}, {rec['n_p']} used)",
-             f"B: {rec['map_b']}  ({rec['points_b']} points, {rec['n_q']} used)",
-             f"units: {unit}"]
-    if rec.get("crop"):
-        c = rec["crop"]
-        lines.append(f"cropped to the common view: {c['dropped_a']} points of A outside the laser's"
-                     f" view, {c['dropped_b']} of B outside the sonar's" +
-                     ("" if c["laser_view"] else " (no laser view: A not cropped)"))
+    made = "points read"
+    if rec.get("method"):
+        made = f"map points, mapped by {rec['method']}"
+        if rec.get("readings"):
+            made += f" from {rec['readings']['out']} readings"
+    crop = rec.get("crop") or {}
+    lines = []
+    for side, other, n, dropped_key in (("a", "the laser's", "n_p", "dropped_a"),
+                                        ("b", "the sonar's", "n_q", "dropped_b")):
+        parts = [f"{rec['read_' + side]} {made if side == 'a' else 'points read'}"]
+        if crop:
+            parts.append(f"{crop[dropped_key]} outside {other} view, {rec['points_' + side]} kept")
+        parts.append(_compared(rec, rec[n]))
+        lines.append(f"{side.upper()}: {rec['map_' + side]}  ({'; '.join(parts)})")
+    lines.append(f"units: {unit}")
+    if crop and not crop["laser_view"]:
+        lines.append("cropped to the common view: no laser view, A not cropped")
     if rec["alignment"]:
-        al = rec["alignment"]
-        lines.append(f"A aligned to B by trimmed ICP (trim {al['trim']:g}): rotation "
-                     f"{al['rotation_deg']:.4f} deg, translation "
-                     f"({', '.join(f'{v:.6g}' for v in al['translation'])}) in file units, fitness "
-                     f"{al['fitness']:.3f}" + ("" if al["accepted"] else "; motion rejected, A kept"
-                                                " in place"))
+        lines += alignment_lines(rec)
     lines.append("")
     width = 24
+    short = _unit(rec)
     for c in CRITERIA:
-        lines.append(f"{c.label_for('A', 'B'):<{width}}{rec[c.key]:>14.6g}   {c.equation}")
+        lines.append(f"{c.label_for('A', 'B'):<{width}}{rec[c.key]:>14.6g} {short:<10} {c.equation}")
     for fs in rec["f_score"]:
         name = f"F-score (tau {fs['tau']:g})"
-        lines.append(f"{name:<{width}}{fs['f']:>14.6g}   precision {fs['precision']:.4f},"
+        lines.append(f"{name:<{width}}{fs['f']:>14.6g}   tau in {short}: precision {fs['precision']:.4f},"
                      f" recall {fs['recall']:.4f}")
     return "\n".join(lines)
 
@@ -231,7 +283,7 @@ def format_csv(rec) -> str:
     import csv
     import io as _io
 
-    row = {k: v for k, v in rec.items() if k not in ("f_score", "alignment", "crop")}
+    row = {k: v for k, v in rec.items() if k not in ("f_score", "alignment", "crop", "readings")}
     if rec.get("crop"):
         row["dropped_a"], row["dropped_b"] = rec["crop"]["dropped_a"], rec["crop"]["dropped_b"]
     if rec["alignment"]:

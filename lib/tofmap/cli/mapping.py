@@ -70,9 +70,10 @@ def method_params(method_key: str, texts) -> dict:
     return params
 
 
-def load_readings(path, args, no_echo: str = "drop"):
+def load_readings(path, args, no_echo: str = "drop", counts: dict | None = None):
     """(Readings, the no-echo value or None) from a readings CSV or a sonar log, with the
-    --max-range and --drop-repeats/--keep-repeats options."""
+    --max-range and --drop-repeats/--keep-repeats options; `counts` is filled with the
+    readings in, dropped by each rule and out (`sonartables.to_readings`'s report)."""
     from ..io import sonarlog
     from ..io.files import existing
     from ..io.readings_csv import read_readings
@@ -87,14 +88,37 @@ def load_readings(path, args, no_echo: str = "drop"):
             overrides["drop_repeats"] = bool(args.drop_repeats)
         if max_range is not None:
             overrides["max_range"] = max_range
-        readings = log.to_readings(**overrides)
+        readings = log.to_readings(**overrides, report=counts)
+        if counts is not None:
+            counts["drop_repeats"] = overrides.get("drop_repeats", log.options.get("drop_repeats", False))
         return readings, max_range if max_range is not None else log.max_range
     if args.drop_repeats or args.keep_repeats:
         raise UsageError(f"--drop-repeats/--keep-repeats: {path}: apply to a sonar log (.yaml), "
                          "not a readings CSV")
     existing(path)
     readings = read_readings(path, max_range=max_range)
-    return (readings if no_echo == "mark" else readings.echoes()), max_range
+    out = readings if no_echo == "mark" else readings.echoes()
+    if counts is not None:
+        counts.update({"in": len(readings), "no_echo": len(readings) - len(out), "out": len(out)})
+    return out, max_range
+
+
+def counts_note(source, counts: dict, max_range) -> str:
+    """One line: the readings in, dropped by each rule, and mapped.
+
+    Examples
+    --------
+    >>> counts_note("run.yaml", {"in": 1592, "repeats": 1228, "no_echo": 30, "outside_poses": 2,
+    ...                          "out": 332, "drop_repeats": True}, 5.0)
+    'run.yaml: 1592 readings in; dropped: 1228 repeats of their transducer\'s previous value (drop_repeats), 30 no echo (range >= 5 m), 2 outside the pose times; 332 readings mapped'
+    """
+    rules = (("repeats", "repeats of their transducer's previous value (drop_repeats)"),
+             ("no_echo", "no echo (range >= {} m)".format(f"{max_range:g}") if max_range is not None
+              else "no echo (echo = 0, or an infinite range)"),
+             ("outside_poses", "outside the pose times"))
+    dropped = [f"{counts[k]} {text}" for k, text in rules if counts.get(k)]
+    return (f"{source}: {counts['in']} readings in; dropped: {', '.join(dropped) or 'none'}; "
+            f"{counts['out']} readings mapped")
 
 
 def map_readings(readings, method_key: str, params: dict, source) -> object:
@@ -127,19 +151,22 @@ def run(args) -> int:
     params = method_params(args.method, args.param)
     path = Path(args.readings)
     plan = io.output_plan(args.out, inputs=input_files(path)) if args.out else None  # fail before the work
-    readings, max_range = load_readings(path, args)
+    counts = {}
+    readings, max_range = load_readings(path, args, counts=counts)
     if max_range is None and path.suffix.lower() not in (".yaml", ".yml") and len(readings):
         import numpy as np
 
         top = float(np.max(readings.range))
         if np.sum(readings.range == top) >= 10 and np.mean(readings.range == top) > 0.05:
             note(f"{path}: {np.mean(readings.range == top):.0%} of the readings have the range "
-                 f"{top:g}, a sensor's no-echo value? give --max-range {top:g} not to map them")
+                 f"{top:g} m, a sensor's no-echo value? give --max-range {top:g} not to map them")
+    note(counts_note(path, counts, max_range))
     points = map_readings(readings, args.method, params, path)
     if args.out:
         plan.check()
         io.write_map(args.out, points)
-        print(f"{args.method}: {len(points)} map points from {len(readings)} readings -> {args.out}")
+        print(f"{args.method}: {len(points)} map points from {len(readings)} readings -> {args.out} "
+              "(x, y in m)")
     else:
         import pandas as pd
 

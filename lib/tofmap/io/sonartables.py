@@ -161,7 +161,8 @@ def check_tables(poses, mountings, ranges, source: str = "log"):
 
 def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
                 no_echo: str = "drop", drop_repeats: bool = False, interpolation: str = "linear",
-                strict: bool = False, theta0: float | None = None, source: str = "log") -> Readings:
+                strict: bool = False, theta0: float | None = None, source: str = "log",
+                report: dict | None = None) -> Readings:
     """Convert a sonar log to `Readings` in the world frame (Section 3 of Barshan 2008).
 
     Parameters
@@ -187,6 +188,11 @@ def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
     theta0 : float, optional
         Half-angle of the transducers' beam, rad, carried by the readings to the mapping
         methods (default: unknown, the methods then assume the Polaroid 6500's).
+    report : dict, optional
+        Filled with what each rule did, in the order they apply, each reading counted by the
+        first rule that drops it: ``in`` (the readings of the log), ``repeats``, ``no_echo``
+        (dropped; with ``no_echo="mark"`` kept, and counted as ``marked``),
+        ``outside_poses`` and ``out`` (the readings returned).
 
     Returns
     -------
@@ -217,6 +223,10 @@ def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
     >>> r = to_readings(poses, mountings, ranges, max_range=6.5, no_echo="mark")
     >>> r.echo.tolist(), r.extra["t"].tolist()
     ([True, True, False], [0.5, 1.0, 1.5])
+    >>> counts = {}
+    >>> _ = to_readings(poses, mountings, ranges, max_range=6.5, drop_repeats=True, report=counts)
+    >>> counts
+    {'in': 4, 'repeats': 1, 'no_echo': 1, 'outside_poses': 1, 'out': 1}
     """
     if no_echo not in ("drop", "mark"):
         raise FormatError(f"{source}: no_echo must be 'drop' or 'mark', got {brief(no_echo)}")
@@ -230,17 +240,21 @@ def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
     sid = ranges["sensor_id"].to_numpy().astype(np.int64)
     r = ranges["range"].to_numpy()
     keep = np.ones(len(ranges), bool)
+    counts = {"in": len(ranges)}
     if drop_repeats:
         # previous reading of the same transducer, in time order
         order = np.lexsort((np.arange(len(sid)), sid))
         same = np.zeros(len(sid), bool)
         same[order[1:]] = (sid[order[1:]] == sid[order[:-1]]) & (r[order[1:]] == r[order[:-1]])
+        counts["repeats"] = int(same.sum())
         keep &= ~same
     echo = np.isfinite(r) if max_range is None else (r < max_range)
+    counts["no_echo" if no_echo == "drop" else "marked"] = int((keep & ~echo).sum())
     if no_echo == "drop":
         keep &= echo
     pose = interpolate_poses(poses, ranges["t"].to_numpy(), interpolation, f"{source}: poses")
     outside = np.isnan(pose[:, 0])
+    counts["outside_poses"] = int((keep & outside).sum())
     if strict and (outside & keep).any():
         i = int(np.flatnonzero(outside & keep)[0])
         raise FormatError(f"{source}: ranges: reading at t = {ranges['t'].iloc[i]} lies outside"
@@ -258,8 +272,12 @@ def to_readings(poses, mountings, ranges, max_range: float | None = None, *,
         rng[~echo] = max_range
     elif (~echo).any():  # +inf without a max_range: no finite stand-in, so it is dropped
         sel = echo
+        counts.pop("marked", None)
+        counts["no_echo"] = int((~sel).sum())
         sensor_xy, los, rng, echo, sid, pose = sensor_xy[sel], los[sel], rng[sel], echo[sel], sid[sel], pose[sel]
         ranges = ranges[sel].reset_index(drop=True)
+    if report is not None:
+        report.update(counts, out=len(rng))
     pose_id = np.searchsorted(poses["t"].to_numpy(), ranges["t"].to_numpy(), side="right") - 1
     extra = ranges.drop(columns=["sensor_id", "range"])
     return Readings(sensor_xy, los, rng, echo=echo, pose_id=pose_id, sensor_id=sid, extra=extra,

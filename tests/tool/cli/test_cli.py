@@ -320,7 +320,9 @@ def test_map_max_range_keeps_the_no_echo_value_out_of_the_map(tmp_path, capsys):
     assert len(out.strip().split("\n")) == 1 + 15 and "give --max-range 6.5" in err
     assert cli.main(["map", str(path), "--method", "point_marking", "--max-range", "6.5"]) == 0
     out, err = capsys.readouterr()
-    assert out.strip().split("\n")[1:] == ["1.0,0.0"] * 3 and err == ""
+    assert out.strip().split("\n")[1:] == ["1.0,0.0"] * 3
+    assert err == (f"tofmap: note: {path}: 15 readings in; dropped: 12 no echo (range >= 6.5 m); "
+                   "3 readings mapped\n")
 
 
 def test_warnings_and_notes_are_one_line_each_on_stderr_never_on_stdout(tmp_path, capsys):

@@ -168,3 +168,39 @@ def test_a_bag_without_a_laser_says_so(bags, tmp_path, capsys):
     assert cli.main(["bag2laser", str(path), "--laser-mount", "0,0,0", "--out", str(tmp_path / "l.csv")]) == 2
     err = capsys.readouterr().err
     assert "has no sensor_msgs/LaserScan topic" in err and "--scan" not in err
+
+
+# -- honest output ---------------------------------------------------------------------
+def test_map_says_readings_in_dropped_by_each_rule_and_mapped(bags, tmp_path, capsys):
+    import re
+
+    _, late, _ = bags
+    log = tmp_path / "run.yaml"
+    assert cli.main(["bag2log", str(late), "--robot", "pioneer3dx", "--out", str(log)]) == 0
+    capsys.readouterr()
+    assert cli.main(["map", str(log), "--method", "point_marking", "--out", str(tmp_path / "pm.csv")]) == 0
+    out, err = capsys.readouterr()
+    m = re.search(r"(\d+) readings in; dropped: (\d+) repeats of their transducer's previous value "
+                  r"\(drop_repeats\), (\d+) no echo \(range >= 5 m\); (\d+) readings mapped", err)
+    assert m, err
+    total, repeats, no_echo, mapped = map(int, m.groups())
+    assert total == len(rosbag.read_rosbag(late, robot=robots.robot("pioneer3dx")).ranges)
+    assert total - repeats - no_echo == mapped and f"from {mapped} readings" in out and "(x, y in m)" in out
+
+
+def test_compare_names_counts_units_and_what_align_changed(bags, tmp_path, capsys, monkeypatch):
+    _, late, _ = bags
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["bag2log", str(late), "--robot", "pioneer3dx", "--out", "run.yaml"]) == 0
+    assert cli.main(["bag2laser", str(late), "--robot", "pioneer3dx", "--out", "laser.csv"]) == 0
+    capsys.readouterr()
+    assert cli.main(["compare", "run.yaml", "laser.csv", "--method", "directional", "--crop", "--align",
+                     "--pixel", "0.01", "--tau", "5"]) == 0
+    table = capsys.readouterr().out
+    a, b = table.split("\n")[:2]
+    assert "map points, mapped by directional from" in a and "outside the laser's view" in a
+    assert "points read;" in b and "outside the sonar's view" in b and "distinct pixels of 0.01 compared" in b
+    assert "ICP's criterion" in table
+    assert "motion rejected" in table or ("improved:" in table and "worsened:" in table)
+    assert all(line.split()[-3] == "px" or "eq." not in line for line in table.split("\n")
+               if line.startswith(("E_mean", "E_median", "H ")))
