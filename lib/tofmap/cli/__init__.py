@@ -5,10 +5,11 @@
     tofmap map READINGS.csv|LOG.yaml --method point_marking|atm|directional [--max-range M]
                    [--out MAP.csv]
     tofmap bag2log BAG [--robot NAME | --mountings FILE | --mount ID=X,Y,ANGLE ...] --out LOG.yaml
-    tofmap bag2laser BAG --out REF.csv
+    tofmap bag2laser BAG [--robot NAME | --laser-mount X,Y,ANGLE] [--laser-delay S] --out REF.csv
+    tofmap rank REF [MAP ...] [--sonar LOG [--method M ...]] [--crop] [--pixel SIZE] [--tau T]
     tofmap reproduce [--out DIR]
 
-One module per subcommand (`compare`, `mapping`, `bag`, `laser`), each with its `add_parser`
+One module per subcommand (`compare`, `mapping`, `bag`, `laser`, `rank`), each with its `add_parser`
 and `run`; `reproduce` is the reproduction's (`tofmap.paper.reproduce`), found through the
 entry points of `COMMANDS_GROUP`, so that the tool imports nothing of the reproduction. Errors a user can act on (a missing or malformed file, a bad option, an input
 over a limit) print one line, ``tofmap: error: FILE: problem``, on stderr and exit with
@@ -22,7 +23,7 @@ import argparse
 import sys
 
 from .. import __version__
-from . import bag, compare, laser, mapping
+from . import bag, compare, laser, mapping, rank
 from .common import EXIT_ERROR, FORMATTER, limits_of
 from .common import clip, guard  # bounded error lines; signals, stdout, failed imports
 
@@ -62,7 +63,7 @@ def build_parser(argv=None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"tofmap {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for command in (compare, mapping, bag, laser):
+    for command in (compare, mapping, bag, laser, rank):
         command.add_parser(sub)
     chosen = _command_word(sys.argv[1:] if argv is None else argv)
     for name, ep in _plugins().items():
