@@ -199,7 +199,24 @@ def check_chunks(reader, bag) -> None:
     """The chunks of the open ROS 1 bags of an AnyReader checked against their file: a chunk
     that claims more bytes than the file holds is a FormatError (rosbags would allocate what
     it claims), an uncompressed one over ``LIMITS.chunk_bytes`` a LimitError. `rosbag.open_bag`
-    runs it on every bag it opens (tests/tool/cli/test_hostile_bags.py has bags to try it on)."""
+    runs it on every bag it opens (tests/tool/cli/test_hostile_bags.py has bags to try it on).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from rosbags.highlevel import AnyReader
+    >>> from tofmap.io import limits
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     bag = write_example_bag(Path(tmp) / "tiny.bag")
+    ...     with AnyReader([bag]) as reader:
+    ...         check_chunks(reader, bag)  # a whole bag: nothing to say
+    ...     with AnyReader([bag]) as reader, limits(chunk_bytes=100):  # its chunk holds more
+    ...         check_chunks(reader, bag)
+    Traceback (most recent call last):
+        ...
+    tofmap.validation.LimitError: .../tiny.bag: an uncompressed chunk inflates to more than 0 MB, the limit ...
+    """
     from rosbags.rosbag1 import reader as reader1
 
     plain = reader1.decompressors.get("none")

@@ -32,7 +32,15 @@ _LASERS = (LASER, "sensor_msgs/msg/MultiEchoLaserScan")
 def kind_of(msgtype: str, fields=None) -> str:
     """What a topic of this message type holds: "range", "array", "cloud" (sonar), "laser",
     "pose", "tf" or "other". `fields` (the type's field names) finds "any message with a
-    ranges array"."""
+    ranges array".
+
+    Examples
+    --------
+    >>> kind_of("sensor_msgs/msg/LaserScan"), kind_of("p2os_msgs/msg/SonarArray", ["header", "ranges"])
+    ('laser', 'array')
+    >>> kind_of("std_msgs/msg/String", ["data"])
+    'other'
+    """
     if msgtype == RANGE:
         return "range"
     if msgtype in CLOUDS:
@@ -49,7 +57,15 @@ def kind_of(msgtype: str, fields=None) -> str:
 
 
 def stamp(msg, fallback_ns: int) -> float:
-    """The message's header time, s; the bag's record time when the stamp is zero (unset)."""
+    """The message's header time, s; the bag's record time when the stamp is zero (unset).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as M
+    >>> msg = M(header=M(stamp=M(sec=1000, nanosec=500_000_000)))
+    >>> stamp(msg, 7 * 10**9), stamp(M(header=M(stamp=M(sec=0, nanosec=0))), 7 * 10**9)
+    (1000.5, 7.0)
+    """
     header = getattr(msg, "header", None)
     if header is not None:
         st = header.stamp
@@ -60,12 +76,29 @@ def stamp(msg, fallback_ns: int) -> float:
 
 
 def yaw(q) -> float:
-    """Heading of a quaternion (rotation about z), as ROS tf does it."""
+    """Heading of a quaternion (rotation about z), as ROS tf does it.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as M
+    >>> round(float(np.degrees(yaw(M(x=0.0, y=0.0, z=np.sin(np.pi / 4), w=np.cos(np.pi / 4))))), 6)
+    90.0
+    """
     return float(np.arctan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z)))
 
 
 def pose_of(msg) -> tuple[float, float, float]:
-    """(x, y, heading) of an Odometry, PoseStamped or PoseWithCovarianceStamped message."""
+    """(x, y, heading) of an Odometry, PoseStamped or PoseWithCovarianceStamped message.
+
+    Examples
+    --------
+    An Odometry's pose is nested twice (pose.pose), a PoseStamped's once:
+
+    >>> from types import SimpleNamespace as M
+    >>> pose = M(position=M(x=1.0, y=2.0, z=0.0), orientation=M(x=0.0, y=0.0, z=0.0, w=1.0))
+    >>> pose_of(M(pose=M(pose=pose))), pose_of(M(pose=pose))
+    ((1.0, 2.0, 0.0), (1.0, 2.0, 0.0))
+    """
     pose = msg.pose
     while hasattr(pose, "pose"):
         pose = pose.pose
@@ -73,6 +106,14 @@ def pose_of(msg) -> tuple[float, float, float]:
 
 
 def frame_of(msg) -> str:
+    """The frame of the message's header, without a leading slash ("" when it has none).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as M
+    >>> frame_of(M(header=M(frame_id="/laser"))), frame_of(M(data=1))
+    ('laser', '')
+    """
     header = getattr(msg, "header", None)
     return str(getattr(header, "frame_id", "") or "").lstrip("/")
 
@@ -125,14 +166,42 @@ def cloud_xy(msg) -> np.ndarray:
 
 
 def scan_of(msg):
-    """(angle_min, angle_increment, range_min, range_max, ranges) of a LaserScan."""
+    """(angle_min, angle_increment, range_min, range_max, ranges) of a LaserScan.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as M
+    >>> *fields, ranges = scan_of(M(angle_min=-0.5, angle_increment=0.5, range_min=0.02,
+    ...                             range_max=5.6, ranges=[1.0, float("inf"), 2.0]))
+    >>> fields, ranges.tolist()
+    ([-0.5, 0.5, 0.02, 5.6], [1.0, inf, 2.0])
+    """
     return (float(msg.angle_min), float(msg.angle_increment), float(msg.range_min),
             float(msg.range_max), np.asarray(msg.ranges, dtype=float))
 
 
 class TfTree:
     """The transforms of ``/tf`` and ``/tf_static`` as 2-D rigid motions (x, y, yaw), the last
-    value of each parent -> child edge; `lookup` chains them between two frames."""
+    value of each parent -> child edge; `lookup` chains them between two frames.
+
+    Examples
+    --------
+    base_link -> laser_mount 0.1 m ahead, laser_mount -> laser turned 90 deg; and odom ->
+    base_link, so that base_link is reached backwards from odom:
+
+    >>> from types import SimpleNamespace as M
+    >>> def tr(parent, child, x, turn):
+    ...     q = M(x=0.0, y=0.0, z=np.sin(turn / 2), w=np.cos(turn / 2))
+    ...     return M(header=M(frame_id=parent), child_frame_id=child,
+    ...              transform=M(translation=M(x=x, y=0.0, z=0.0), rotation=q))
+    >>> tf = TfTree()
+    >>> tf.add(M(transforms=[tr("base_link", "laser_mount", 0.1, 0.0), tr("laser_mount", "laser", 0.0, np.pi / 2)]))
+    >>> tf.add(M(transforms=[tr("odom", "base_link", 2.0, 0.0)]))
+    >>> [round(float(v), 4) + 0.0 for v in tf.lookup("base_link", "laser")]
+    [0.1, 0.0, 1.5708]
+    >>> [round(float(v), 4) + 0.0 for v in tf.lookup("laser_mount", "odom")], tf.lookup("base_link", "map")
+    ([-2.1, 0.0, 0.0], None)
+    """
 
     def __init__(self):
         self.edges = {}

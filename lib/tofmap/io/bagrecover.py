@@ -93,6 +93,17 @@ def scan_records(path):
     See Also
     --------
     recover : an indexed copy from them (its example writes and cuts a bag).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     conns, messages, left = scan_records(write_example_bag(Path(tmp) / "tiny.bag"))
+    >>> sorted(topic for topic, *_ in conns.values()), len(messages)
+    (['/pose', '/scan', '/sonar', '/tf_static'], 7)
+    >>> left  # bytes after the last whole record: none, the file ends with its index
+    0
     """
     import mmap
 

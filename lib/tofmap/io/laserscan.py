@@ -234,6 +234,21 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
     scan_points : the geometry, with an example that needs no bag.
     write_reference : writes the points and the view for ``tofmap compare --crop``.
     synthbag.write_pioneer_bag : a bag to try it on (its example reads one).
+
+    Examples
+    --------
+    The tiny bag (`bagexample`): the laser, 0.1 m ahead of the robot by ``/tf_static``, sees
+    the wall at x = 3.1 from both poses; the robot stands still at each stamp, so no time
+    offset is needed (and none is applied):
+
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     points, view, report = read_laser_bag(write_example_bag(Path(tmp) / "tiny.bag"), delay=0.0)
+    >>> points.round(3).tolist(), report["mount"], report["scans"]
+    ([[3.1, 0.0], [3.1, 0.0]], '/tf (base_link to laser)', 2)
+    >>> view[["t", "x", "angle_min", "angle_max"]].values.tolist()
+    [[1000.0, 1.1, -0.5, 0.5], [1001.0, 2.1, -0.5, 0.5]]
     """
     from . import bagmsgs as msgs
     from .laserdelay import estimate_delay

@@ -85,7 +85,23 @@ def open_bag(path):
     See Also
     --------
     bag_topics : what it holds.
-    synthbag.write_pioneer_bag : a bag to open.
+    bagexample.write_example_bag : a bag to open.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> with open_bag(write_example_bag(Path(tmp.name) / "tiny.bag")) as reader:
+    ...     print(sorted(c.topic for c in reader.connections))
+    ['/pose', '/scan', '/sonar', '/tf_static']
+    >>> _ = (Path(tmp.name) / "broken.bag").write_bytes(b"#ROSBAG V2.0\\nnot a record")
+    >>> with open_bag(Path(tmp.name) / "broken.bag"):
+    ...     pass
+    Traceback (most recent call last):
+        ...
+    tofmap.validation.FormatError: .../broken.bag: not a readable ROS bag (...)
+    >>> tmp.cleanup()
     """
     need("rosbags", path)
     from rosbags.highlevel import AnyReader
@@ -132,6 +148,16 @@ def bag_topics(reader) -> list[BagTopic]:
     --------
     open_bag : opens the bag for it.
     choose : picks the topics to read among them.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with open_bag(write_example_bag(Path(tmp) / "tiny_ros2", ros2=True)) as reader:
+    ...         topics = bag_topics(reader)
+    >>> [(t.topic, t.kind) for t in topics]
+    [('/pose', 'pose'), ('/scan', 'laser'), ('/sonar', 'array'), ('/tf_static', 'tf')]
     """
     out = {}
     for c in reader.connections:
@@ -234,6 +260,21 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
     read_rosbag : the log alone.
     sonarlog.write_log : writes the log (``tofmap bag2log``).
     synthbag.write_pioneer_bag : a Pioneer bag to try it on (notebook 10 and tests/tool/io/test_bags.py).
+
+    Examples
+    --------
+    The tiny bag's two transducers (0 ahead, 1 to the left), mounted as given; its 5.0 m
+    readings are no echo:
+
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> mounts = {0: (0.1, 0.0, 0.0), 1: (0.0, 0.1, np.pi / 2)}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     log, report = read_sonar_bag(write_example_bag(Path(tmp) / "tiny.bag"), mountings=mounts)
+    >>> log.ranges["range"].tolist(), report["mountings"], report["pose"]
+    ([2.0, 5.0, 1.0, 5.0], 'given', '/pose (nav_msgs/msg/Odometry, 2 messages)')
+    >>> log.to_readings(max_range=5.0).los_points.round(3).tolist()  # the wall at x = 3.1
+    [[3.1, 0.0], [3.1, 0.0]]
     """
     report = {"negative": 0, "notes": []}
     with open_bag(path) as reader:
@@ -376,6 +417,16 @@ def read_rosbag(path, range_topics=None, odom_topic: str | None = None, mounting
     See Also
     --------
     read_sonar_bag : the log and the report of what was decided.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     log = read_rosbag(write_example_bag(Path(tmp) / "tiny.bag"), odom_topic="/pose",
+    ...                       mountings={0: (0.1, 0.0, 0.0), 1: (0.0, 0.1, np.pi / 2)})
+    >>> log.poses[["t", "x"]].values.tolist()
+    [[1000.0, 1.0], [1001.0, 2.0]]
     """
     return read_sonar_bag(path, range_topics, odom_topic, mountings, **options)[0]
 
