@@ -219,7 +219,7 @@ def test_the_tool_works_without_the_reproduction(monkeypatch, capsys):
     monkeypatch.setattr(importlib.metadata, "entry_points", lambda group=None: [])
     parser = cli.build_parser()
     commands = parser._subparsers._group_actions[0].choices
-    assert set(commands) == {"compare", "map", "bag2log", "bag2laser"}
+    assert set(commands) == {"compare", "map", "bag2log", "bag2laser", "rank"}
 
 
 def test_architecture_doc_lists_the_rooms_in_order():

@@ -116,7 +116,7 @@ def laser_map(poses: pd.DataFrame, t, scans: pd.DataFrame, ranges: list, mount, 
     >>> [round(float(np.degrees(np.arctan2(p[0, 1], p[0, 0]))), 2) for p in (late, right)]
     [34.38, 28.65]
     """
-    from .laserscan import scan_points
+    from .laserbeams import scan_points
     from .sonartables import interpolate_poses
 
     t = np.asarray(t, dtype=float)

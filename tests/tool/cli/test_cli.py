@@ -138,7 +138,7 @@ def test_reproduce_is_the_reproductions_plugin_and_calls_write_all(tmp_path, mon
 
 
 def test_help_of_every_command_has_an_example(capsys):
-    for cmd in ("compare", "map", "bag2log", "bag2laser", "reproduce"):
+    for cmd in ("compare", "map", "bag2log", "bag2laser", "rank", "reproduce"):
         assert cli.main([cmd, "--help"]) == 0
         assert "example" in capsys.readouterr().out
 
