@@ -90,9 +90,11 @@ def run(args) -> int:
                                                         delay=delay)
     name = shown(args.bag)
     if report["preset"]:
+        from ..io.robots import robot
+
         x, y, a = preset[0]
         note(f"{name}: no laser mounting in /tf: the {args.robot} preset's is used, x {x:g} m, "
-             f"y {y:g} m, angle {a:g} rad ({report['mount']})")
+             f"y {y:g} m, angle {a:g} rad ({robot(args.robot).laser_source})")
     est = report["delay"]
     if isinstance(est, float):
         note(f"{name}: laser stamps taken as {est * 1000:.1f} ms late against the odometry "
@@ -105,7 +107,9 @@ def run(args) -> int:
         note(f"{name}: laser timing: the sharpest map lies at {est.delay * 1000:.1f} ms, not "
              f"clearly better than none ({est.why}): no offset applied (--laser-delay sets one)")
     if report["dropped_scans"]:
-        note(f"{name}: {report['dropped_scans']} scans outside the pose times were dropped")
+        n = report["dropped_scans"]
+        note(f"{name}: {n} scan{'s' if n != 1 else ''} outside the pose times "
+             f"{'were' if n != 1 else 'was'} dropped")
     plan.check()
     laserscan.write_reference(out, points, view, inputs=inputs)
     applied = est if isinstance(est, float) else est.applied

@@ -22,6 +22,31 @@ T0 = 1000.0
 LASER_MOUNT = (0.1, 0.0, 0.0)
 
 
+def writer_for(path, ros2: bool, typestore):
+    """(a rosbags writer of a ROS 1 bag file or a ROS 2 bag folder at `path`, the function
+    that serializes a message for it: ``serialize(msg, msgtype) -> bytes``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from rosbags.typesys import Stores, get_typestore
+    >>> ts = get_typestore(Stores.ROS1_NOETIC)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     writer, serialize = writer_for(Path(tmp) / "one.bag", False, ts)
+    ...     with writer:
+    ...         conn = writer.add_connection("/n", "std_msgs/msg/Int32", typestore=ts)
+    ...         writer.write(conn, 10**9, serialize(ts.types["std_msgs/msg/Int32"](data=7), "std_msgs/msg/Int32"))
+    ...     print((Path(tmp) / "one.bag").stat().st_size > 0)
+    True
+    """
+    path = Path(path)
+    if ros2:
+        from rosbags.rosbag2 import Writer
+        return Writer(path, version=9), typestore.serialize_cdr
+    from rosbags.rosbag1 import Writer
+    return Writer(path), typestore.serialize_ros1
+
+
 def write_example_bag(path, ros2: bool = False) -> Path:
     """Write the module's bag: a ROS 1 ``.bag`` file at `path`, or a ROS 2 bag folder.
 
@@ -74,20 +99,14 @@ def write_example_bag(path, ros2: bool = False) -> Path:
             header=header(t, "laser"), angle_min=-0.5, angle_max=0.5, angle_increment=0.5,
             time_increment=0.0, scan_time=1.0, range_min=0.02, range_max=5.6,
             ranges=np.array([np.inf, 2.0 - k, 5.6], dtype=np.float32), intensities=np.zeros(0, np.float32))))
-    path = Path(path)
-    if ros2:
-        from rosbags.rosbag2 import Writer
-        writer, ser = Writer(path, version=9), ts.serialize_cdr
-    else:
-        from rosbags.rosbag1 import Writer
-        writer, ser = Writer(path), ts.serialize_ros1
+    writer, ser = writer_for(path, ros2, ts)
     with writer:
         conns = {}
         for topic, msgtype, t, msg in messages:
             if topic not in conns:
                 conns[topic] = writer.add_connection(topic, msgtype, typestore=ts)
             writer.write(conns[topic], int(t * 1e9), ser(msg, msgtype))
-    return path
+    return Path(path)
 
 
-__all__ = ["SONAR_ARRAY", "T0", "LASER_MOUNT", "write_example_bag"]
+__all__ = ["SONAR_ARRAY", "T0", "LASER_MOUNT", "writer_for", "write_example_bag"]

@@ -88,20 +88,6 @@ def test_the_preset_mounting_is_used_when_the_bag_has_none_and_said_so(bags, tmp
     assert "documents no laser mounting" in capsys.readouterr().err
 
 
-def test_readme_commands_work_on_a_p2os_bag_without_tf_static(bags, tmp_path, capsys, monkeypatch):
-    import json
-
-    _, late, _ = bags
-    monkeypatch.chdir(tmp_path)
-    assert cli.main(["bag2log", str(late), "--robot", "pioneer3dx", "--out", "run.yaml"]) == 0
-    assert cli.main(["bag2laser", str(late), "--robot", "pioneer3dx", "--out", "laser.csv"]) == 0
-    capsys.readouterr()
-    assert cli.main(["compare", "run.yaml", "laser.csv", "--method", "directional", "--crop",
-                     "--align", "--pixel", "0.01", "--format", "json"]) == 0
-    rec = json.loads(capsys.readouterr().out)
-    assert rec["crop"]["laser_view"] and rec["n_p"] > 50
-
-
 def test_a_preset_with_another_number_of_transducers_is_one_line(bags, capsys):
     _, late, _ = bags
     with pytest.raises(FormatError, match="hold 8 ranges, but the preset nomad200 has 16"):
@@ -188,12 +174,20 @@ def test_map_says_readings_in_dropped_by_each_rule_and_mapped(bags, tmp_path, ca
     assert total - repeats - no_echo == mapped and f"from {mapped} readings" in out and "(x, y in m)" in out
 
 
-def test_compare_names_counts_units_and_what_align_changed(bags, tmp_path, capsys, monkeypatch):
+def test_readme_commands_on_a_p2os_bag_without_tf_static_name_counts_units_and_align(
+        bags, tmp_path, capsys, monkeypatch):
+    import json
+
     _, late, _ = bags
     monkeypatch.chdir(tmp_path)
     assert cli.main(["bag2log", str(late), "--robot", "pioneer3dx", "--out", "run.yaml"]) == 0
     assert cli.main(["bag2laser", str(late), "--robot", "pioneer3dx", "--out", "laser.csv"]) == 0
     capsys.readouterr()
+    assert cli.main(["compare", "run.yaml", "laser.csv", "--method", "directional", "--crop",
+                     "--align", "--pixel", "0.01", "--format", "json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["crop"]["laser_view"] and rec["n_p"] > 50
+    assert set(rec["alignment"]["criteria_before"]) >= {"e_mean", "e_median", "h_pq", "h_qp"}
     assert cli.main(["compare", "run.yaml", "laser.csv", "--method", "directional", "--crop", "--align",
                      "--pixel", "0.01", "--tau", "5"]) == 0
     table = capsys.readouterr().out

@@ -150,6 +150,7 @@ def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: 
     ...     laserscan.read_laser_bag(bag, mount=LASER_MOUNT)[0].shape[1]
     2
     """
+    from ...io.bagexample import writer_for
     from ...io.files import need
 
     need("rosbags", path)
@@ -176,12 +177,7 @@ def write_pioneer_bag(path, seed: int = 0, duration: float | None = None, ros2: 
 
     vec = T["geometry_msgs/msg/Vector3"]
     path = Path(path)
-    if ros2:
-        from rosbags.rosbag2 import Writer
-        writer, ser = Writer(path, version=9), ts.serialize_cdr
-    else:
-        from rosbags.rosbag1 import Writer
-        writer, ser = Writer(path), ts.serialize_ros1
+    writer, ser = writer_for(path, ros2, ts)
     with writer:
         topics = [("pose", "/pose", "nav_msgs/msg/Odometry"), ("sonar", "/sonar", SONAR_ARRAY),
                   ("scan", "/scan", "sensor_msgs/msg/LaserScan")]
