@@ -108,9 +108,9 @@ def counts_note(source, counts: dict, max_range) -> str:
 
     Examples
     --------
-    >>> counts_note("run.yaml", {"in": 1592, "repeats": 1228, "no_echo": 30, "outside_poses": 2,
-    ...                          "out": 332, "drop_repeats": True}, 5.0)
-    'run.yaml: 1592 readings in; dropped: 1228 repeats of their transducer\'s previous value (drop_repeats), 30 no echo (range >= 5 m), 2 outside the pose times; 332 readings mapped'
+    >>> print(counts_note("run.yaml", {"in": 1592, "repeats": 1228, "no_echo": 30,
+    ...                                "outside_poses": 2, "out": 332}, 5.0))
+    run.yaml: 1592 readings in; dropped: 1228 repeats of their transducer's previous value (drop_repeats), 30 no echo (range >= 5 m), 2 outside the pose times; 332 readings mapped
     """
     rules = (("repeats", "repeats of their transducer's previous value (drop_repeats)"),
              ("no_echo", "no echo (range >= {} m)".format(f"{max_range:g}") if max_range is not None
