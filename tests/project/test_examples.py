@@ -8,7 +8,7 @@ running them is the doctest run's job. What is checked:
   checked without being listed here), but the reproduction (`tofmap.paper` and its
   submodules), ``python -m tofmap`` (`tofmap.__main__`) and the command line (`tofmap.cli`
   and its submodules), whose examples are the README's command lines, which
-  tests/project/test_readme.py runs; and, for now, the modules of `PENDING`;
+  tests/project/test_readme.py runs;
 - in each module, its public functions and classes: the names of its ``__all__``, or without
   one the names that do not start with ``_``, defined in that module (a name a module imports
   is checked where it is defined); exception and warning classes are exempt;
@@ -34,15 +34,6 @@ LIB = ROOT / "lib"
 #: (its examples are the README's command lines, run by tests/project/test_readme.py).
 EXEMPT = ("tofmap.paper", "tofmap.__main__", "tofmap.cli")
 
-#: examples being written on another branch; to be emptied
-PENDING = (
-    # the ROS bag readers
-    "tofmap.io.baglimits",
-    "tofmap.io.bagmsgs",
-    "tofmap.io.laserscan",
-    "tofmap.io.rosbag",
-)
-
 EXAMPLE = re.compile(r"^\s*>>>", re.M)
 
 
@@ -59,7 +50,7 @@ def exempt(name: str) -> bool:
     return any(name == e or name.startswith(e + ".") for e in EXEMPT)
 
 
-#: The tool's modules whose examples this test checks (with those of `PENDING`).
+#: The tool's modules whose examples this test checks.
 TOOL = [name for name in module_names() if not exempt(name)]
 
 
@@ -109,17 +100,11 @@ def missing_examples(module: types.ModuleType) -> list[str]:
     return missing
 
 
-@pytest.mark.parametrize("name", [n for n in TOOL if n not in PENDING])
+@pytest.mark.parametrize("name", TOOL)
 def test_every_public_function_has_an_example(name):
     missing = missing_examples(importlib.import_module(name))
     assert not missing, (f"{name}: no `>>>` example shows {', '.join(missing)}; add a numpydoc "
                          "Examples section (a method may instead be called in its class's)")
-
-
-def test_pending_names_tool_modules():
-    """An entry of `PENDING` is a module of the tool, listed once (a typo exempts nothing)."""
-    assert sorted(set(PENDING)) == sorted(PENDING)
-    assert set(PENDING) <= set(TOOL), sorted(set(PENDING) - set(TOOL))
 
 
 SYNTHETIC = '''
