@@ -16,6 +16,8 @@ drop them (``drop_repeats: true``); the log itself keeps every value.
 from __future__ import annotations
 
 import re
+import tempfile
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,9 +25,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..validation import FormatError, InputError, NotAFileError, clip
+from ..validation import FormatError, InputError, InputWarning, NotAFileError, clip
 from . import bagmsgs as msgs
 from .baglimits import bag_files, bounded_decompression, check_chunks
+from .bagrecover import needs_recovery, recover
 from .files import check_limit, existing, need, shown
 from .sonarlog import MOUNTING_COLUMNS, POSE_COLUMNS, RANGE_COLUMNS, SonarLog
 
@@ -82,7 +85,23 @@ def open_bag(path):
     See Also
     --------
     bag_topics : what it holds.
-    synthbag.write_pioneer_bag : a bag to open.
+    bagexample.write_example_bag : a bag to open.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> with open_bag(write_example_bag(Path(tmp.name) / "tiny.bag")) as reader:
+    ...     print(sorted(c.topic for c in reader.connections))
+    ['/pose', '/scan', '/sonar', '/tf_static']
+    >>> _ = (Path(tmp.name) / "broken.bag").write_bytes(b"#ROSBAG V2.0\\nnot a record")
+    >>> with open_bag(Path(tmp.name) / "broken.bag"):
+    ...     pass
+    Traceback (most recent call last):
+        ...
+    tofmap.validation.FormatError: .../broken.bag: not a readable ROS bag (...)
+    >>> tmp.cleanup()
     """
     need("rosbags", path)
     from rosbags.highlevel import AnyReader
@@ -90,9 +109,18 @@ def open_bag(path):
 
     path = _bag_path(path)
     default = get_typestore(Stores.LATEST)
-    with bounded_decompression(path):
+    with bounded_decompression(path), tempfile.TemporaryDirectory(prefix="tofmap-bag-") as tmp:
+        source = path
+        if needs_recovery(path):  # an unfinished recording: an indexed copy of its records
+            try:
+                source, text = recover(path, Path(tmp) / "recovered.bag")
+            except (InputError, MemoryError):
+                raise
+            except Exception as exc:
+                raise _bag_error(path, exc, "not indexed, and its records could not be read") from None
+            warnings.warn(f"{shown(path)}: {text}", InputWarning, stacklevel=3)
         try:
-            reader = AnyReader([path], default_typestore=default)
+            reader = AnyReader([source], default_typestore=default)
             reader.open()
         except (InputError, MemoryError):  # a limit, a file that is no regular file
             raise
@@ -120,6 +148,16 @@ def bag_topics(reader) -> list[BagTopic]:
     --------
     open_bag : opens the bag for it.
     choose : picks the topics to read among them.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     with open_bag(write_example_bag(Path(tmp) / "tiny_ros2", ros2=True)) as reader:
+    ...         topics = bag_topics(reader)
+    >>> [(t.topic, t.kind) for t in topics]
+    [('/pose', 'pose'), ('/scan', 'laser'), ('/sonar', 'array'), ('/tf_static', 'tf')]
     """
     out = {}
     for c in reader.connections:
@@ -222,6 +260,21 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
     read_rosbag : the log alone.
     sonarlog.write_log : writes the log (``tofmap bag2log``).
     synthbag.write_pioneer_bag : a Pioneer bag to try it on (notebook 10 and tests/tool/io/test_bags.py).
+
+    Examples
+    --------
+    The tiny bag's two transducers (0 ahead, 1 to the left), mounted as given; its 5.0 m
+    readings are no echo:
+
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> mounts = {0: (0.1, 0.0, 0.0), 1: (0.0, 0.1, np.pi / 2)}
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     log, report = read_sonar_bag(write_example_bag(Path(tmp) / "tiny.bag"), mountings=mounts)
+    >>> log.ranges["range"].tolist(), report["mountings"], report["pose"]
+    ([2.0, 5.0, 1.0, 5.0], 'given', '/pose (nav_msgs/msg/Odometry, 2 messages)')
+    >>> log.to_readings(max_range=5.0).los_points.round(3).tolist()  # the wall at x = 3.1
+    [[3.1, 0.0], [3.1, 0.0]]
     """
     report = {"negative": 0, "notes": []}
     with open_bag(path) as reader:
@@ -242,7 +295,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
         wanted = {t.topic for t in sonar} | {pose.topic} | {t.topic for t in topics if t.kind == "tf"}
         conns = [c for c in reader.connections if c.topic in wanted]
         poses, rows, clouds, tf = [], [], [], msgs.TfTree()
-        frames, max_ranges, fovs, child = {}, [], [], None
+        frames, max_ranges, fovs, child, widths = {}, [], [], None, set()
         for conn, timestamp, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == pose.topic:
@@ -261,6 +314,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
                 fovs.append(float(msg.field_of_view))
             elif kind == "array":
                 values = np.asarray(msg.ranges, float)
+                widths.add(len(values))
                 check_limit("readings", len(rows) + len(values), path, "the bag's sonar readings")
                 rows.extend((t, i, float(r)) for i, r in enumerate(values))
             else:
@@ -272,6 +326,7 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
         report["mountings"] = "given"
     elif robot is not None:
         table, report["mountings"] = robot.table(), f"robot preset {robot.name}"
+        _check_preset(path, robot, sonar, widths, {ids[t.topic] for t in sonar if t.kind == "range"})
     elif frames and all(tf.lookup(base, f) is not None for f in frames.values() if f):
         table = pd.DataFrame([(i, *tf.lookup(base, f)) for i, f in sorted(frames.items())],
                              columns=list(MOUNTING_COLUMNS))
@@ -313,6 +368,23 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
             report)
 
 
+def _check_preset(path, robot, sonar, widths, range_ids) -> None:
+    """A preset whose transducers are not the sonar messages' is the wrong robot: its
+    mountings would be given to other transducers, its no-echo value to another driver."""
+    n = len(robot.mountings)
+    topics = shown(", ".join(t.topic for t in sonar))
+    if widths and widths != {n}:
+        held = " or ".join(str(w) for w in sorted(widths))
+        raise FormatError(f"{shown(path)}: the sonar messages on {topics} hold {held} ranges, but the "
+                          f"preset {robot.name} has {n} transducers: not this robot's preset (give "
+                          "the right --robot, or --mountings FILE)")
+    missing = sorted(range_ids - {m[0] for m in robot.mountings})
+    if missing:
+        raise FormatError(f"{shown(path)}: the Range topics {topics} give sensor ids {missing[:10]}, "
+                          f"which the preset {robot.name} ({n} transducers) lacks: not this robot's "
+                          "preset (give the right --robot, or --mountings FILE)")
+
+
 def _cloud_ranges(clouds, table, tf, base, report):
     """Ranges of PointCloud sonar: point i of a message is transducer i's echo, in the
     message's frame; its range is the distance from that transducer's mounting."""
@@ -345,6 +417,16 @@ def read_rosbag(path, range_topics=None, odom_topic: str | None = None, mounting
     See Also
     --------
     read_sonar_bag : the log and the report of what was decided.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from tofmap.io.bagexample import write_example_bag
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     log = read_rosbag(write_example_bag(Path(tmp) / "tiny.bag"), odom_topic="/pose",
+    ...                       mountings={0: (0.1, 0.0, 0.0), 1: (0.0, 0.1, np.pi / 2)})
+    >>> log.poses[["t", "x"]].values.tolist()
+    [[1000.0, 1.0], [1001.0, 2.0]]
     """
     return read_sonar_bag(path, range_topics, odom_topic, mountings, **options)[0]
 

@@ -138,7 +138,7 @@ def test_reproduce_is_the_reproductions_plugin_and_calls_write_all(tmp_path, mon
 
 
 def test_help_of_every_command_has_an_example(capsys):
-    for cmd in ("compare", "map", "bag2log", "bag2laser", "reproduce"):
+    for cmd in ("compare", "map", "bag2log", "bag2laser", "rank", "reproduce"):
         assert cli.main([cmd, "--help"]) == 0
         assert "example" in capsys.readouterr().out
 
@@ -320,7 +320,9 @@ def test_map_max_range_keeps_the_no_echo_value_out_of_the_map(tmp_path, capsys):
     assert len(out.strip().split("\n")) == 1 + 15 and "give --max-range 6.5" in err
     assert cli.main(["map", str(path), "--method", "point_marking", "--max-range", "6.5"]) == 0
     out, err = capsys.readouterr()
-    assert out.strip().split("\n")[1:] == ["1.0,0.0"] * 3 and err == ""
+    assert out.strip().split("\n")[1:] == ["1.0,0.0"] * 3
+    assert err == (f"tofmap: note: {path}: 15 readings in; dropped: 12 no echo (range >= 6.5 m); "
+                   "3 readings mapped\n")
 
 
 def test_warnings_and_notes_are_one_line_each_on_stderr_never_on_stdout(tmp_path, capsys):
