@@ -93,9 +93,11 @@ def point_sets(ax, P, Q, *, labels=("P (map)", "Q (reference)"), unit="arbitrary
     return ax
 
 
-def error_map(ax, points, d, *, vmax=None, cmap="viridis", label=None, size=6, marker="o"):
+def error_map(ax, points, d, *, vmax=None, cmap="viridis", label=None, size=6, marker="o",
+              norm=None):
     """Scatter `points` coloured by their nearest-neighbour error `d`; returns the artist
-    (pass it to `fig.colorbar`).
+    (pass it to `fig.colorbar`). The colour scale is linear from 0 to `vmax`, or `norm`
+    (e.g. `error_norm`, logarithmic above the smallest error, for a map with far outliers).
 
     Examples
     --------
@@ -111,10 +113,77 @@ def error_map(ax, points, d, *, vmax=None, cmap="viridis", label=None, size=6, m
     """
     x, y = _xy(points)
     order = np.argsort(d, kind="stable")  # draw the worst points last, on top
+    scale = {"norm": norm} if norm is not None else {"vmin": 0, "vmax": vmax}
     art = ax.scatter(x[order], y[order], c=np.asarray(d)[order], s=size, cmap=cmap,
-                     vmin=0, vmax=vmax, marker=marker, label=label, linewidths=0)
+                     marker=marker, label=label, linewidths=0, **scale)
     ax.set_aspect("equal")
     return art
+
+
+def linear_threshold(distances) -> float:
+    """The smallest non-zero distance of `distances` (arrays), rounded down to a power of
+    ten (1 when none is positive): where a distance axis or colour scale turns from linear,
+    which keeps the exact matches at 0, to logarithmic.
+
+    Examples
+    --------
+    >>> linear_threshold(([0.0, 0.03, 2.0], [0.5])), linear_threshold([[0.0, 1.0, 1.41]])
+    (0.01, 1.0)
+    """
+    d = np.concatenate([np.ravel(x) for x in distances])
+    positive = d[d > 0]
+    return float(10.0 ** np.floor(np.log10(positive.min()))) if positive.size else 1.0
+
+
+def error_norm(distances, vmax=None):
+    """A colour scale for errors: linear from 0 to `linear_threshold`, logarithmic above it
+    to `vmax` (default the largest distance), so that a map's small errors keep distinct
+    colours beside a few far outliers. `distances`: arrays of errors.
+
+    Examples
+    --------
+    Pixel errors: linear to 1 px, then 1, 10 and 100 px a decade apart each:
+
+    >>> norm = error_norm([[0.0, 1.0, 2.0, 400.0]])
+    >>> norm.linthresh, norm.vmin, norm.vmax
+    (1.0, 0.0, 400.0)
+    >>> [round(float(norm(v)), 2) for v in (0, 1, 10, 100, 400)]
+    [0.0, 0.3, 0.57, 0.84, 1.0]
+    """
+    from matplotlib.colors import SymLogNorm
+
+    d = np.concatenate([np.ravel(x) for x in distances])
+    top = float(d.max()) if vmax is None else float(vmax)
+    lin = linear_threshold(distances)
+    return SymLogNorm(linthresh=lin, linscale=1.0, vmin=0.0, vmax=max(top, 2 * lin), base=10)
+
+
+def error_colorbar(fig, art, *, unit="pixels", what="distance", **kwargs):
+    """A colour bar for `error_map`'s artist, its label stating the scale (linear, or
+    logarithmic above a threshold: `error_norm`), its ticks plain numbers. `kwargs` go to
+    `fig.colorbar` (``ax``, ``orientation``, ``shrink``...).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from tofmap.plotting import new_figure
+    >>> fig, ax = new_figure()
+    >>> art = error_map(ax, [(0, 0), (1, 0)], [0.0, 300.0], norm=error_norm([[1.0, 300.0]]))
+    >>> error_colorbar(fig, art, ax=ax).ax.get_ylabel()
+    'distance (pixels): linear to 1, log above'
+    >>> plt.close(fig)
+    """
+    from matplotlib.colors import SymLogNorm
+
+    bar = fig.colorbar(art, **kwargs)
+    label = f"{what} ({unit})"
+    if isinstance(art.norm, SymLogNorm):
+        label += f": linear to {art.norm.linthresh:g}, log above"
+        bar.formatter = FuncFormatter(lambda v, _: f"{v:g}")
+        bar.minorticks_off()
+        bar.update_ticks()
+    bar.set_label(label)
+    return bar
 
 
 def mark_worst(ax, points, d, k=1, *, colour="k", label="sets h"):
@@ -142,9 +211,9 @@ def mark_worst(ax, points, d, k=1, *, colour="k", label="sets h"):
 
 def log_distance_axis(ax, distances) -> float:
     """A symmetric-log x axis for distances: linear below the smallest non-zero distance
-    (rounded down to a power of ten, so exact matches at 0 stay on the axis), logarithmic
-    above, so that a curve of small errors is not squeezed against a few large ones.
-    Returns the linear threshold.
+    (rounded down to a power of ten, `linear_threshold`, so exact matches at 0 stay on the
+    axis), logarithmic above, so that a curve of small errors is not squeezed against a few
+    large ones. Returns the linear threshold.
 
     Examples
     --------
@@ -160,8 +229,7 @@ def log_distance_axis(ax, distances) -> float:
     >>> plt.close(fig)
     """
     d = np.concatenate([np.ravel(x) for x in distances])
-    positive = d[d > 0]
-    lin = float(10.0 ** np.floor(np.log10(positive.min()))) if positive.size else 1.0
+    lin = linear_threshold(distances)
     ax.set_xscale("symlog", linthresh=lin, linscale=0.5)
     ax.set_xlim(left=0, right=max(float(d.max()) * 1.6, 10 * lin))
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
@@ -180,8 +248,9 @@ def distance_cdf(ax, errors, *, labels=("P", "Q"), colours=None, unit="pixels", 
                  legend: dict | None = None):
     """Empirical CDFs of d_P and d_Q, each direction's mean (dashed), median (dotted) and
     maximum (a triangle at the top) marked and named in the legend; a symmetric-log
-    distance axis unless `log` is False. `legend` overrides the legend's keywords (default:
-    inside, lower right).
+    distance axis unless `log` is False (`log_distance_axis`: its label says where the scale
+    turns from linear to log). `legend` overrides the legend's keywords (default: inside,
+    lower right).
 
     Examples
     --------
@@ -207,16 +276,18 @@ def distance_cdf(ax, errors, *, labels=("P", "Q"), colours=None, unit="pixels", 
         ax.axvline(s.mean(), color=colour, ls="--", lw=1)
         ax.axvline(np.median(s), color=colour, ls=":", lw=1)
         ax.plot([s[-1]], [1.0], marker="v", color=colour, ms=8, clip_on=False)
+    xlabel = f"nearest-neighbour distance ({unit})"
     if log:
-        log_distance_axis(ax, (errors.d_p, errors.d_q))
-    ax.set_xlabel(f"nearest-neighbour distance ({unit})")
+        lin = log_distance_axis(ax, (errors.d_p, errors.d_q))
+        xlabel += f": linear to {lin:g}, log above"
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("fraction of points")
     ax.set_ylim(0, 1.05)
     ax.set_title("distance CDFs")
     keys = _cdf_keys()
     handles, names = ax.get_legend_handles_labels()
     ax.legend(handles + keys, names + [k.get_label() for k in keys],
-              **({"loc": "lower right", "fontsize": 7} | (legend or {})))
+              **({"loc": "lower right", "fontsize": 8} | (legend or {})))
     return ax
 
 
@@ -224,7 +295,9 @@ def comparison_figure(P, Q, errors, labels=("A", "B"), unit="pixels"):
     """Three panels: map A coloured by each point's distance to B (B drawn grey beneath),
     map B coloured by its distance to A (A grey beneath), the point that sets each directed
     Hausdorff distance circled; then the two directed distance CDFs on a log axis. One
-    colour scale, 0 to H, under the maps; axes in `unit` (pixels or metres). Every legend
+    colour scale, 0 to H, under the maps, linear up to the smallest error and logarithmic
+    above (`error_norm`), so that a few far points do not paint the rest one colour; axes in
+    `unit` (pixels or metres). Every legend
     sits below its panels, outside the frames, so that none hides a point of a dense map.
 
     Examples
@@ -250,7 +323,7 @@ def comparison_figure(P, Q, errors, labels=("A", "B"), unit="pixels"):
         left, right = fig.subfigures(1, 2, width_ratios=[2, 1.15], wspace=0.02)
         axes = [*left.subplots(1, 2), right.subplots()]
     P, Q = np.asarray(P, float)[:, :2], np.asarray(Q, float)[:, :2]
-    vmax = max(errors.hausdorff, 1e-12)
+    norm = error_norm((errors.d_p, errors.d_q), vmax=max(errors.hausdorff, 1e-12))
     both = np.vstack([P, Q])
     lo, hi = both.min(axis=0), both.max(axis=0)
     margin = 0.08 * max(float((hi - lo).max()), 1e-9)
@@ -259,24 +332,24 @@ def comparison_figure(P, Q, errors, labels=("A", "B"), unit="pixels"):
             (P, Q, errors.d_p, a, b), (Q, P, errors.d_q, b, a))):
         ax.scatter(other[:, 0], other[:, 1], s=14, marker="s", facecolors="none",
                    edgecolors="0.65", linewidths=0.6)
-        art = error_map(ax, pts, d, vmax=vmax, size=10)
+        art = error_map(ax, pts, d, norm=norm, size=10)
         mark_worst(ax, pts, d)
         ax.set_xlim(lo[0] - margin, hi[0] + margin)
         ax.set_ylim(lo[1] - margin, hi[1] + margin)
         label_axes(ax, unit, y=ax is axes[0])
         ax.set_title(f"{name}: distance to {other_name}")
-    left.colorbar(art, ax=axes[:2], orientation="horizontal", shrink=0.8, aspect=40,
-                  label=f"nearest-neighbour distance ({unit})")
+    error_colorbar(left, art, unit=unit, what="nearest-neighbour distance", ax=axes[:2],
+                   orientation="horizontal", shrink=0.8, aspect=40)
     keys = [Line2D([], [], ls="none", marker="o", ms=4, color=art.cmap(0.35),
                    label="a map's points, coloured by their distance to the other map"),
             Line2D([], [], ls="none", marker="s", ms=5, mfc="none", mec="0.65",
                    label="the other map, beneath"),
             Line2D([], [], ls="none", marker="o", ms=11, mfc="none", mec="k", mew=1.5,
                    label="circled: the point that sets h (the largest distance)")]
-    left.legend(handles=keys, loc="outside lower center", ncols=2, fontsize=7, frameon=False)
+    left.legend(handles=keys, loc="outside lower center", ncols=2, fontsize=8, frameon=False)
     distance_cdf(axes[2], errors, labels=labels, unit=unit,
                  legend={"loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncols": 2,
-                         "fontsize": 7, "frameon": False})
+                         "fontsize": 8, "frameon": False})
     fig.suptitle(f"E_mean {errors.e_mean:.3g}, E_median {errors.e_median:.3g}, "
                  f"h({a}, {b}) {errors.h_pq:.3g}, h({b}, {a}) {errors.h_qp:.3g}, "
                  f"H {errors.hausdorff:.3g} ({unit})")

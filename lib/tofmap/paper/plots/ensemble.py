@@ -5,17 +5,15 @@ Each helper draws on given matplotlib Axes; colours are the paper's (`METHOD_COL
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.ticker import NullFormatter, ScalarFormatter
-
 from ... import facts
-from ...plotting import COLORS, METHOD_COLORS
+from ...plotting import COLORS, METHOD_COLORS, readable_log_axis
 
 
 def _plain_log(ax, axis="both"):
-    """Log axes labelled with plain numbers, no minor labels."""
+    """Log axes labelled with plain numbers, at least two labels each
+    (`plotting.readable_log_axis`)."""
     for a in ([ax.xaxis, ax.yaxis] if axis == "both" else [getattr(ax, f"{axis}axis")]):
-        a.set_major_formatter(ScalarFormatter())
-        a.set_minor_formatter(NullFormatter())
+        readable_log_axis(a)
 
 
 def coverage_fit(ax, fit, paper_hqp: dict, chosen: float, title: str = ""):

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ... import facts
-from ...plotting import COLORS, METHOD_COLORS, new_figure
+from ...plotting import COLORS, METHOD_COLORS, new_figure, readable_log_axis
 
 #: How the order-sweep curves are drawn: column -> (label, colour, line style).
 SWEEP_CURVES = {
@@ -49,17 +49,16 @@ def polynomial_fits_figure(laser, laser_fit, maps, fits, ylim=(0.6, 1.5)):
         ax.set_title(facts.method(m).title)
         ax.set_xlabel("x (m)")
     axes[0].set_ylabel("y (m)")
-    axes[0].legend(loc="upper left", fontsize=7, markerscale=3)
+    axes[0].legend(loc="upper left", fontsize=8, markerscale=3)
     return fig
 
 
 def order_sweep_figure(sweeps, columns=("e_mean", "mean_d_p", "held_out_mean", "truth_e_mean",
                                          "truth_hausdorff"), mark=9, unit="pixels"):
     """One panel per sweep (`sweeps`: title -> `fitting.order_sweep` DataFrame): the criteria
-    against the polynomial order on a log axis labelled at 1, 2 and 5 per decade, the
+    against the polynomial order on a log axis labelled in plain numbers
+    (`plotting.readable_log_axis`), the
     paper's order `mark` dashed; one legend for all panels, under them."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
     fig, axes = new_figure("wide", 1, len(sweeps))
     axes = np.atleast_1d(axes)
     for ax, (title, df) in zip(axes, sweeps.items()):
@@ -72,9 +71,7 @@ def order_sweep_figure(sweeps, columns=("e_mean", "mean_d_p", "held_out_mean", "
                     label=label)
         ax.axvline(mark, color=COLORS["laser"], ls="--", lw=1, label=f"order {mark} (paper)")
         ax.set_yscale("log")
-        ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        ax.yaxis.set_minor_formatter(NullFormatter())
+        readable_log_axis(ax.yaxis)
         ax.set_xlabel("polynomial order")
         ax.set_ylabel(f"error ({unit})")
         ax.set_xticks(list(df.index)[::2])
@@ -107,13 +104,15 @@ def wall_fits_figure(laser, walls, maps, wall_fits):
         ax.set_title(facts.method(m).title)
         ax.set_xlabel("x (m)")
     axes[0].set_ylabel("y (m)")
-    axes[0].legend(loc="center", fontsize=7, markerscale=3)
+    axes[0].legend(loc="center", fontsize=8, markerscale=3)
     return fig
 
 
 def circle_fits_figure(laser, laser_fit, maps, circle_fits, centre, radius, half_width=0.32):
     """The cylinder: the true circle (grey), the laser points and the circle fitted to them
-    (red), each method's points near it and its fitted circle (method colour, dashed)."""
+    (red), each method's points near it and its fitted circle (method colour, dashed). The
+    title says where the points stand: placed by odometry (the robot's believed poses, as
+    the data hold them), not at the true poses."""
     fig, ax = new_figure("square")
     a = np.linspace(0, 2 * np.pi, 721)
     c = np.asarray(centre, float)
@@ -134,7 +133,8 @@ def circle_fits_figure(laser, laser_fit, maps, circle_fits, centre, radius, half
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.legend(loc="lower left", fontsize=7, markerscale=3)
+    ax.set_title("the cylinder: laser and maps placed by odometry (believed poses)")
+    ax.legend(loc="lower left", fontsize=8, markerscale=3)
     return fig
 
 

@@ -1,7 +1,8 @@
 """Drawing helpers for the arc map and the three mapping methods (notebook 03).
 
 Each helper draws on a given matplotlib Axes and returns the artist it made; colours are
-the paper's Figure 3 (`COLORS`: sensors green, method 1 blue, 2 magenta, 3 green).
+the paper's Figure 3 (`COLORS`: method 1 blue, 2 magenta, 3 green; the sensors dark green
+triangles, never method 3's green dots). Maps are drawn in metres, their axes labelled so.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from matplotlib.collections import LineCollection
 from ... import facts
 from ...mapping.arcmap import ArcMap
 from ...mapping.arcs import arc_points
-from ...plotting import COLORS, METHOD_COLORS
+from ...plotting import COLORS, METHOD_COLORS, label_axes
 from ...readings import beam_of
 
 
@@ -27,17 +28,18 @@ def draw_arcs(ax, readings, theta0: float | None = None, *, color=None, lw: floa
 
 
 def draw_sensors(ax, readings, *, size: float = 8, label="sensors"):
-    """Distinct transducer positions."""
+    """Distinct transducer positions, as dark green triangles (`size`: their area, points^2)."""
     xy = np.unique(np.round(readings.sensor_xy, 6), axis=0)
-    return ax.scatter(xy[:, 0], xy[:, 1], s=size, marker="s", color=COLORS["sensors"], label=label,
-                      zorder=3)
+    return ax.scatter(xy[:, 0], xy[:, 1], s=size, marker="^", color=COLORS["sensors"], label=label,
+                      zorder=3, linewidths=0)
 
 
 def draw_arc_map(ax, uam: ArcMap, *, cmap="viridis", colorbar: bool = True):
-    """The vote grid of an arc map, zero-vote pixels left blank."""
+    """The vote grid of an arc map, zero-vote pixels left blank; axes in metres."""
     v = np.ma.masked_equal(uam.dense().T, 0)
     im = ax.imshow(v, origin="lower", extent=uam.extent(), cmap=cmap, interpolation="nearest")
     ax.set_aspect("equal")
+    label_axes(ax)
     if colorbar:
         ax.figure.colorbar(im, ax=ax, label="votes (arcs through the pixel)", shrink=0.8)
     return im
@@ -65,6 +67,7 @@ def draw_doi_windows(ax, readings, theta0: float | None = None, delta: float = 0
                          colors=COLORS["method3"], linewidths=lw, label="DM window")
     ax.add_collection(win)
     ax.autoscale_view()
+    label_axes(ax)
     return win
 
 
@@ -76,7 +79,7 @@ def sweep_plot(ax, values, e_mean, n_points=None, *, xlabel: str, color=None, la
     ax.set_ylabel("E_mean (pixels), solid", color=line.get_color())
     if n_points is not None:
         ax2 = ax.twinx()
-        ax2.plot(values, n_points, "s--", color=COLORS["grey"], alpha=0.7, label="map points")
+        ax2.plot(values, n_points, "s--", color=COLORS["grey"], alpha=0.7)  # named by its axis
         ax2.set_ylabel("map points (count), dashed", color=COLORS["grey"])
         ax2.grid(False)
     return line

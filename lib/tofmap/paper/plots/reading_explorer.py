@@ -129,7 +129,7 @@ def draw_one_reading(ax, one: OneReading, frame=None):
     figure = ax.figure
     for old in list(figure.legends):
         old.remove()
-    figure.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=7)
+    figure.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
     return ax
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...facts import PROVENANCES
-from ...plotting import COLORS, label_axes, new_figure
+from ...plotting import COLORS, label_axes, legend_below, legend_if_missing, new_figure
 from ..sim import beam
 
 #: Colour of each provenance (`facts.PROVENANCES`: the mechanisms behind readings); a
@@ -53,29 +53,63 @@ def draw_scene(ax, scene, color="0.25", lw=1.2, label="surfaces"):
 #: Above this many distinct transducer positions (experiment 3: 16 x 224) the sensors are drawn
 #: as the robot's path and the ring at a few poses, not as one dot per position.
 MAX_SENSOR_DOTS = 400
-#: Poses at which the whole ring is drawn when the path is drawn instead.
+#: Poses at which the whole ring is drawn when the path is drawn instead (spread evenly along
+#: the run; a pose where the robot stands where an earlier ring is drawn is left out).
 RING_POSES = 6
+#: How the sensors are drawn: dark green triangles, never method 3's green dots; a ring as a
+#: dark green outline through its transducers.
+SENSOR_MARK = dict(ls="none", marker="^", ms=2.5, mew=0, color=COLORS["sensors"])
+
+
+def ring_poses(dataset, k: int = RING_POSES) -> np.ndarray:
+    """Up to `k` pose ids, spread evenly along the run, at distinct places (to 1 cm): where
+    `draw_sensor_positions` draws the ring.
+
+    Examples
+    --------
+    A loop of 12 poses that ends where it starts: the 6 poses drawn are all different places.
+
+    >>> from types import SimpleNamespace
+    >>> t = np.linspace(0, 2 * np.pi, 12)
+    >>> loop = SimpleNamespace(poses=np.column_stack([np.cos(t), np.sin(t), t]))
+    >>> ring_poses(loop).tolist()
+    [0, 2, 4, 6, 8, 10]
+    >>> ring_poses(SimpleNamespace(poses=np.zeros((5, 3)))).tolist()  # standing still: one
+    [0]
+    """
+    poses = np.asarray(dataset.poses, float)
+    picked = np.unique(np.linspace(0, len(poses), k, endpoint=False).astype(int))
+    _, first = np.unique(np.round(poses[picked, :2], 2), axis=0, return_index=True)
+    return picked[np.sort(first)]
 
 
 def draw_sensor_positions(ax, dataset, label="sensors"):
-    """The transducer positions (green): one dot each, or, for a long run, the turret's path
-    and the ring at a few poses, so that the sensors do not paint over the room."""
+    """The transducer positions (dark green triangles, `SENSOR_MARK`), or, for a long run,
+    the turret's path (thin dashed) and the ring at a few poses (`ring_poses`), each ring an
+    outline through its transducers, so that the sensors do not paint over the room; the
+    legend counts the rings drawn."""
     xy = np.unique(dataset.readings.sensor_xy, axis=0)
     if len(xy) <= MAX_SENSOR_DOTS:
-        ax.plot(xy[:, 0], xy[:, 1], ".", ms=2, color=COLORS["sensors"], label=label)
+        ax.plot(xy[:, 0], xy[:, 1], **SENSOR_MARK, label=label)
         return
     poses = np.asarray(dataset.poses, float)
-    ax.plot(poses[:, 0], poses[:, 1], "-", lw=0.8, color=COLORS["sensors"], alpha=0.8,
+    ax.plot(poses[:, 0], poses[:, 1], "--", lw=0.8, color=COLORS["sensors"], alpha=0.6,
             label="robot path")
     r = dataset.readings
-    keep = np.isin(r.pose_id, np.linspace(0, len(poses) - 1, RING_POSES).round().astype(int))
-    ring = np.unique(r.sensor_xy[keep], axis=0)
-    ax.plot(ring[:, 0], ring[:, 1], ".", ms=2.5, color=COLORS["sensors"],
-            label=f"ring of {label} at {RING_POSES} of {len(poses)} poses")
+    drawn = ring_poses(dataset)
+    for i, p in enumerate(drawn):
+        ring = np.unique(r.sensor_xy[r.pose_id == p], axis=0)
+        centre = poses[p, :2]
+        ring = ring[np.argsort(np.arctan2(*(ring - centre).T[::-1]))]
+        closed = np.vstack([ring, ring[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], "-", lw=1.0, color=COLORS["sensors"], marker="o",
+                ms=2, mfc="white", mew=0.8,
+                label=f"ring of {len(ring)} {label} at {len(drawn)} of {len(poses)} poses"
+                if i == 0 else None)
 
 
 def scene_overview(ax, dataset, title=None):
-    """Figure 3 top row: laser points (red) and the transducer positions (green)."""
+    """Figure 3 top row: laser points (red) and the transducer positions (dark green)."""
     ax.plot(dataset.laser[:, 0], dataset.laser[:, 1], ".", ms=1, color=COLORS["laser"], label="laser")
     draw_sensor_positions(ax, dataset)
     ax.set_aspect("equal")
@@ -85,11 +119,12 @@ def scene_overview(ax, dataset, title=None):
 
 
 def figure3_top_row(datasets):
+    """Figure 3's top row for `datasets` (one panel each, `scene_overview`), one legend under
+    the panels, so that none covers a scene."""
     fig, axes = new_figure("wide", 1, len(datasets))
     for ax, d in zip(np.atleast_1d(axes), datasets):
         scene_overview(ax, d)
-    for ax in np.atleast_1d(axes):
-        ax.legend(loc="best", markerscale=6, fontsize=7)
+    legend_if_missing(fig)
     return fig
 
 
@@ -119,8 +154,8 @@ def echo_example(ax, scene, sensor_xy, los, params, title="", rx_xy=None, rx_los
         t = np.linspace(phi - th0, phi + th0, 60)
         ax.plot(base[0] + r * np.cos(t), base[1] + r * np.sin(t), color=COLORS["method1"], lw=2,
                 label=f"arc, r = {r:.3f} m")
-    ax.plot(*s, "o", color=COLORS["sensors"], ms=5, label="transducer")
-    ax.legend(loc="lower left")
+    ax.plot(*s, "^", color=COLORS["sensors"], ms=7, label="transducer", zorder=5)
+    legend_below(ax)
     ax.set_title(title)
     return ax
 
@@ -139,6 +174,6 @@ def provenance_map(ax, dataset):
     return ax
 
 
-__all__ = ["PROVENANCE_COLORS", "beam_patterns", "draw_scene", "draw_sensor_positions",
+__all__ = ["PROVENANCE_COLORS", "beam_patterns", "draw_scene", "ring_poses", "draw_sensor_positions",
            "scene_overview", "figure3_top_row",
            "echo_example", "provenance_map"]

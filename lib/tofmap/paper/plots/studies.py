@@ -6,7 +6,7 @@ import numpy as np
 
 from ...facts import TABLE_CRITERIA
 from ...plotting import COLORS, METHOD_COLORS, new_figure
-from ...plotting.maps import error_map, mark_worst
+from ...plotting.maps import error_colorbar, error_map, error_norm, mark_worst
 
 #: The criteria drawn: the five of Tables 1-3, as (key, label).
 CRITERIA = tuple((c.key, c.label) for c in TABLE_CRITERIA)
@@ -87,7 +87,12 @@ def criteria_grid(curves, x: str, *, xlabel: str, scale: float = 1.0, breakdowns
             if i == len(cases) - 1 and j == len(CRITERIA) // 2:
                 ax.set_xlabel(xlabel)
             ax.set_ylim(bottom=0)
-    handles, labels = axes[0, 0].get_legend_handles_labels()
+    # every method of every row (the ideal map's grey line is only in its own case's row)
+    named = {}
+    for ax in axes.ravel():
+        for handle, label in zip(*ax.get_legend_handles_labels()):
+            named.setdefault(label, handle)
+    handles, labels = list(named.values()), list(named.keys())
     if breakdowns is not None:
         from matplotlib.lines import Line2D
 
@@ -104,22 +109,23 @@ def criteria_grid(curves, x: str, *, xlabel: str, scale: float = 1.0, breakdowns
 def alignment_figure(ev_before, ev_after, *, title: str = ""):
     """Two panels: a map's pixels coloured by their error before and after its ICP
     alignment to the reference (grey pixels), the pixel that sets h(P,Q) circled.
-    `ev_before`, `ev_after` are `evaluation.Evaluation`s; drawn in metres."""
+    `ev_before`, `ev_after` are `evaluation.Evaluation`s; drawn in metres, one colour
+    scale linear to the smallest error and logarithmic above (`plotting.maps.error_norm`)."""
     from ...grid import pixel_centres
 
     fig, axes = new_figure("wide", 1, 2, sharex=True, sharey=True)
-    vmax = max(ev_before.errors.hausdorff, ev_after.errors.hausdorff, 1e-12)
+    norm = error_norm([ev_before.errors.d_p, ev_after.errors.d_p])
     for ax, ev, name in ((axes[0], ev_before, "before"), (axes[1], ev_after, "after")):
         P, Q = pixel_centres(ev.P, ev.pixel_size), pixel_centres(ev.Q, ev.pixel_size)
-        ax.scatter(Q[:, 0], Q[:, 1], s=1, color=COLORS["grey"], label="reference Q")
-        art = error_map(ax, P, ev.errors.d_p, vmax=vmax, size=10, label="map P")
+        ax.scatter(Q[:, 0], Q[:, 1], s=1, color="0.7", label="reference Q")
+        art = error_map(ax, P, ev.errors.d_p, norm=norm, size=10, label="map P")
         mark_worst(ax, P, ev.errors.d_p, label="sets h(P,Q)")
         ax.set_title(f"{name} ICP: E_mean {ev.errors.e_mean:.2f} px, "
                      f"H {ev.errors.hausdorff:.1f} px")
         ax.set_xlabel("x (m)")
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="best", fontsize=8)
     axes[0].set_ylabel("y (m)")
-    fig.colorbar(art, ax=axes, label="error (pixels)")
+    error_colorbar(fig, art, what="error", ax=axes)
     if title:
         fig.suptitle(title)
     return fig
