@@ -256,7 +256,7 @@ def legend_below(ax, ncols: int = 2, **kwargs):
     --------
     >>> fig, ax = new_figure()
     >>> _ = ax.plot([0, 1], [0, 1], label="surfaces")
-    >>> ax.set_xlabel("x (m)")
+    >>> _ = ax.set_xlabel("x (m)")
     >>> fig.draw_without_rendering()
     >>> box, frame = legend_below(ax).get_window_extent(), ax.get_window_extent()
     >>> bool(box.y1 < frame.y0)
@@ -327,9 +327,39 @@ class _ReadableLogLocator(mpl.ticker.Locator):
         return ticks[ticks > 0]
 
 
+def drawn_texts(fig) -> list:
+    """Every text artist `fig` draws, drawn once first: titles, labels, legends, annotations
+    and the tick labels of the ticks in view (an axis keeps labels of ticks outside it,
+    undrawn), each visible, non-empty and in a visible axes.
+
+    Examples
+    --------
+    >>> fig, ax = new_figure()
+    >>> _ = ax.set_title("a title")
+    >>> _ = ax.set_xticks([0.0, 0.5, 1.0, 9.0])
+    >>> _ = ax.set_xlim(0, 1)  # 9 is outside the view now: its label is not drawn
+    >>> [t.get_text() for t in drawn_texts(fig) if t.get_text() in ("0.5", "9.0", "a title")]
+    ['0.5', 'a title']
+    >>> plt.close(fig)
+    """
+    from matplotlib.text import Text
+
+    fig.draw_without_rendering()  # tick labels exist, and are placed, once drawn
+    undrawn = set()
+    for ax in fig.findobj(lambda a: hasattr(a, "_axis_map")):
+        for axis in ax._axis_map.values():
+            shown = {id(t) for t in axis._update_ticks()}
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if id(tick) not in shown:
+                    undrawn |= {id(tick.label1), id(tick.label2)}
+    return [t for t in fig.findobj(Text)
+            if t.get_text() and t.get_visible() and id(t) not in undrawn
+            and (getattr(t, "axes", None) is None or t.axes.get_visible())]
+
+
 def small_texts(fig, least: float = FONT_MIN) -> list[tuple[str, float]]:
-    """(text, size in points) of every visible, non-empty text of `fig` (titles, labels,
-    tick labels, legends, annotations, insets) smaller than `least` points, as drawn.
+    """(text, size in points) of every text `fig` draws (`drawn_texts`: titles, labels,
+    tick labels, legends, annotations, insets) smaller than `least` points.
 
     Examples
     --------
@@ -340,22 +370,8 @@ def small_texts(fig, least: float = FONT_MIN) -> list[tuple[str, float]]:
     [('tiny', 6.0)]
     >>> plt.close(fig)
     """
-    from matplotlib.text import Text
-
-    fig.draw_without_rendering()  # tick labels exist only once drawn
-    found = []
-    for t in fig.findobj(Text):
-        text = t.get_text()
-        if text and t.get_visible() and _drawn(t) and t.get_fontsize() < least:
-            found.append((text, float(t.get_fontsize())))
-    return found
-
-
-def _drawn(artist) -> bool:
-    """Whether `artist` and every parent axes it sits in are visible (a tick label of a
-    hidden axis is not drawn)."""
-    ax = getattr(artist, "axes", None)
-    return ax is None or ax.get_visible()
+    return [(t.get_text(), float(t.get_fontsize())) for t in drawn_texts(fig)
+            if t.get_fontsize() < least]
 
 
 #: The font size (in points: an SVG of matplotlib's has 72 units per inch) of a text element.
@@ -392,4 +408,4 @@ def svg_text_sizes(svg: str) -> list[tuple[str, float]]:
 
 __all__ = ["COLORS", "METHOD_COLORS", "SIZES", "DPI", "SAVE_DPI", "FONT_MIN", "TWINS",
            "RASTER_POINTS", "STYLE", "use_style", "style", "new_figure", "label_axes", "panel_letter", "write_figure",
-           "legend_if_missing", "legible_keys", "legend_below", "readable_log_axis", "small_texts", "svg_text_sizes"]
+           "legend_if_missing", "legible_keys", "legend_below", "readable_log_axis", "drawn_texts", "small_texts", "svg_text_sizes"]

@@ -279,7 +279,7 @@ def distance_cdf(ax, errors, *, labels=("P", "Q"), colours=None, unit="pixels", 
     xlabel = f"nearest-neighbour distance ({unit})"
     if log:
         lin = log_distance_axis(ax, (errors.d_p, errors.d_q))
-        xlabel += f": linear to {lin:g}, log above"
+        xlabel += f"\nlinear to {lin:g}, log above"
     ax.set_xlabel(xlabel)
     ax.set_ylabel("fraction of points")
     ax.set_ylim(0, 1.05)
@@ -333,7 +333,7 @@ def comparison_figure(P, Q, errors, labels=("A", "B"), unit="pixels"):
         ax.scatter(other[:, 0], other[:, 1], s=14, marker="s", facecolors="none",
                    edgecolors="0.65", linewidths=0.6)
         art = error_map(ax, pts, d, norm=norm, size=10)
-        mark_worst(ax, pts, d)
+        mark_worst(ax, pts, d, label=None)  # named by the legend's keys below
         ax.set_xlim(lo[0] - margin, hi[0] + margin)
         ax.set_ylim(lo[1] - margin, hi[1] + margin)
         label_axes(ax, unit, y=ax is axes[0])
@@ -341,14 +341,15 @@ def comparison_figure(P, Q, errors, labels=("A", "B"), unit="pixels"):
     error_colorbar(left, art, unit=unit, what="nearest-neighbour distance", ax=axes[:2],
                    orientation="horizontal", shrink=0.8, aspect=40)
     keys = [Line2D([], [], ls="none", marker="o", ms=4, color=art.cmap(0.35),
-                   label="a map's points, coloured by their distance to the other map"),
+                   label="a map's points, coloured by distance"),
             Line2D([], [], ls="none", marker="s", ms=5, mfc="none", mec="0.65",
                    label="the other map, beneath"),
             Line2D([], [], ls="none", marker="o", ms=11, mfc="none", mec="k", mew=1.5,
-                   label="circled: the point that sets h (the largest distance)")]
-    left.legend(handles=keys, loc="outside lower center", ncols=2, fontsize=8, frameon=False)
+                   label="circled: the farthest point, which sets h")]
+    left.legend(handles=keys, loc="outside lower center", ncols=2, fontsize=8, frameon=False,
+                columnspacing=1.0)
     distance_cdf(axes[2], errors, labels=labels, unit=unit,
-                 legend={"loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncols": 2,
+                 legend={"loc": "upper center", "bbox_to_anchor": (0.5, -0.25), "ncols": 1,
                          "fontsize": 8, "frameon": False})
     fig.suptitle(f"E_mean {errors.e_mean:.3g}, E_median {errors.e_median:.3g}, "
                  f"h({a}, {b}) {errors.h_pq:.3g}, h({b}, {a}) {errors.h_qp:.3g}, "

@@ -245,19 +245,17 @@ class _Result:
         self.evaluations = {m: _Eval(P, Q) for m in (1, 2, 3)}
 
 
-def test_far_outliers_get_a_zoom_and_an_inset_that_shows_them():
+def test_far_outliers_stay_in_the_map_frame_and_the_top_panel_frames_the_scene():
     res = _Result()
-    box, overview, corner = results.zoom_plan(res)
-    assert overview is not None and corner in ("upper right", "upper left", "lower right",
-                                               "lower left")
-    assert box[1] - box[0] < 2 and box[3] - box[2] < 2.5  # the corner, not the outlier
+    top, frame = results.column_frames(res)
+    assert top[1] - top[0] < 2 and top[3] - top[2] < 2.5  # the corner, not the outlier
     outlier = (np.array([400, 500]) + 0.5) * 0.01
-    assert overview[0] < outlier[0] < overview[1] and overview[2] < outlier[1] < overview[3]
+    assert frame[0] < outlier[0] < frame[1] and frame[2] < outlier[1] < frame[3]
 
 
-def test_no_zoom_without_far_outliers():
-    box, overview, corner = results.zoom_plan(_Result(outlier=(10, 60)))
-    assert overview is None and corner is None
+def test_one_frame_for_the_column_without_far_outliers():
+    top, frame = results.column_frames(_Result(outlier=(10, 60)))
+    np.testing.assert_array_equal(top, frame)
 
 
 def test_column_panels_are_lettered_labelled_and_titled_without_pixel_counts():
@@ -269,10 +267,9 @@ def test_column_panels_are_lettered_labelled_and_titled_without_pixel_counts():
         assert " px" not in title
     assert "N1 = 18" in titles[1]
     assert all(_labelled(ax) for ax in panels)
-    # an inset in each method panel: the outlier leaves the zoom
-    assert [len(ax.child_axes) for ax in panels] == [0, 1, 1, 1]
+    assert not any(ax.child_axes for ax in panels)  # no insets: the outlier is in the panel
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert "laser" in legend and any("inset" in s for s in legend)
+    assert "laser" in legend and results.FARTHEST in legend
 
 
 def test_figure3_letters_run_down_the_columns():
