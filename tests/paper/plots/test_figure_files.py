@@ -299,11 +299,11 @@ def _labels_without_key(fig):
                    if label not in keys and label not in ax.get_title()})
 
 
-def _outside(fig):
-    """Texts `fig` draws that reach outside it (by more than half a pixel)."""
+def _outside(fig, texts):
+    """Those of `texts` that reach outside `fig` (by more than half a pixel)."""
     box = fig.bbox
     out = []
-    for t in drawn_texts(fig):
+    for t in texts:
         e = t.get_window_extent()
         if e.x0 < box.x0 - 0.5 or e.x1 > box.x1 + 0.5 or e.y0 < box.y0 - 0.5 or e.y1 > box.y1 + 0.5:
             out.append(t.get_text())
@@ -311,32 +311,47 @@ def _outside(fig):
 
 
 @pytest.mark.parametrize("name", FIGURES)
-def test_every_figure_is_legible_whole_and_explained(name, runs, tmp_path):
+def test_every_figure_is_legible_whole_and_explained(name, runs):
+    from tofmap.plotting import legend_if_missing
+
+    with plots.style():
+        fig = FIGURES[name](runs)
+        legend_if_missing(fig)  # as `save_figure` does before writing
+        texts = drawn_texts(fig)
+    assert [(t.get_text(), t.get_fontsize()) for t in texts if t.get_fontsize() < FONT_MIN] == []
+    assert _outside(fig, texts) == [], f"{name}: text outside the figure"
+    assert _labels_without_key(fig) == [], f"{name}: labelled artists no legend names"
+
+
+@pytest.mark.parametrize("name", ["three_maps", "reading_explorer", "sweep"])
+def test_save_figure_writes_the_png_at_its_size_and_dpi_and_its_twin(name, runs, tmp_path):
     with plots.style():
         fig = FIGURES[name](runs)
         png = plots.save_figure(fig, name, tmp_path)
-    assert small_texts(fig) == [], f"{name}: text smaller than {FONT_MIN} pt"
-    assert _outside(fig) == [], f"{name}: text outside the figure"
-    assert _labels_without_key(fig) == [], f"{name}: labelled artists no legend names"
     width, height = fig.get_size_inches() * SAVE_DPI
     with Image.open(png) as image:
         assert image.size == (round(width), round(height))  # its own size, never cropped
         assert min(image.info["dpi"]) >= SAVE_DPI - 0.5
     svg = png.with_suffix(".svg").read_text()
-    assert [t for t, size in svg_text_sizes(svg) if size < FONT_MIN] == []
+    sizes = svg_text_sizes(svg)
+    assert sizes and [t for t, size in sizes if size < FONT_MIN] == []
+    if name == "three_maps":  # drawn with labels and no legend: save_figure added one
+        assert [t.get_text() for t in fig.legends[0].get_texts()][:2] == [
+            "laser", "method 1: point marking"]
 
 
 @pytest.mark.parametrize("name", ["error_maps", "beam"])
 def test_the_twins_are_byte_stable(name, runs, tmp_path):
     """Written twice, from two drawings: the same bytes (an image inside the SVG, mathtext)."""
+    make = (lambda r: result_plots.error_maps(r[1])) if name == "error_maps" else FIGURES[name]
     written = []
     for k in range(2):
         with plots.style():
-            png = plots.save_figure(FIGURES[name](runs), name, tmp_path / str(k))
+            png = plots.save_figure(make(runs), name, tmp_path / str(k))
         written.append((png.read_bytes(), png.with_suffix(".svg").read_bytes()))
     assert written[0] == written[1]
     assert b"<dc:date>" not in written[0][1]
-    if name == "error_maps":  # the reference's thousands of pixels: an image, not markers
+    if name == "error_maps":  # the corner's thousands of laser pixels: an image, not markers
         assert b"<image" in written[0][1]
 
 

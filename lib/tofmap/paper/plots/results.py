@@ -55,7 +55,9 @@ def draw_reference(ax, result, title=None):
     laser itself (experiment 2: the 9th-order polynomial, dark line) and the sensors (dark
     green, `sonar.draw_sensor_positions`)."""
     d = result.dataset
-    ax.plot(d.laser[:, 0], d.laser[:, 1], ".", ms=1, color=COLORS["laser"], label="laser")
+    # (points inside the frame: out of the layout's reckoning, which would measure each)
+    ax.plot(d.laser[:, 0], d.laser[:, 1], ".", ms=1, color=COLORS["laser"], label="laser",
+            in_layout=False)
     if result.reference is not d.laser:
         ax.plot(result.reference[:, 0], result.reference[:, 1], "--", lw=1.0, color="0.1",
                 label="9th-order polynomial fitted to the laser (Q)")
@@ -80,7 +82,7 @@ def draw_map(ax, result, method, title=None, box=None):
     if box is not None:
         c = c[_inside(c, box)]
     ax.plot(c[:, 0], c[:, 1], ".", ms=2, color=METHOD_COLORS[method],
-            label=facts.method(method).title, clip_on=box is None)
+            label=facts.method(method).title, clip_on=box is None, in_layout=box is None)
     ax.set_aspect("equal")
     label_axes(ax)
     ax.set_title(title or f"{facts.method(method).title}, N1 = {n}")
@@ -209,7 +211,8 @@ def error_maps(result):
         q = pixel_centres(ev.Q, ev.pixel_size)
         p = pixel_centres(ev.P, ev.pixel_size)
         # the reference beneath the map (a line's default zorder would put it on top)
-        ax.plot(q[:, 0], q[:, 1], ".", ms=1, color="0.8", zorder=0.5, label="Q (reference)")
+        ax.plot(q[:, 0], q[:, 1], ".", ms=1, color="0.8", zorder=0.5, label="Q (reference)",
+                in_layout=False)
         art = error_map(ax, p, ev.errors.d_p, norm=norm, size=8, label="P (map)")
         mark_worst(ax, p, ev.errors.d_p, label="the pixel that sets h(P,Q)")
         ax.set_title(f"{facts.method(m).title}\nh(P,Q) = {ev.errors.h_pq:.1f} px")
