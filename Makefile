@@ -67,7 +67,7 @@ browser:
 	else echo "no chromium, and no apt-get as root to install it: the page tests will skip"; fi
 
 ## model-ensemble: the record of changes and the what-ifs (data/results_variants.csv), then the
-## model ensemble over every documented range (data/robustness_*): about an hour on two cores,
+## model ensemble over every documented range (data/robustness_*): about half an hour of CPU,
 ## so not part of `make reproduce`; a test checks the stored files' inputs hash against the code
 model-ensemble: $(STAMP)
 	$(PY) -m tofmap.paper.variants

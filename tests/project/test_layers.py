@@ -21,7 +21,7 @@ from tests.helpers import ROOT
 
 LIB = ROOT / "lib"
 
-#: The rooms, bottom first: the tool (0-12), then the reproduction (13-17). A module belongs
+#: The rooms, bottom first: the tool (0-12), then the reproduction (13-18). A module belongs
 #: to the room with the longest prefix of its name.
 ROOMS = (
     ("tofmap.facts", "tofmap.validation", "tofmap.progress"),  # pure data, input checks, progress
@@ -41,6 +41,7 @@ ROOMS = (
     ("tofmap.paper.sim",),                   # the simulator, the synthetic bag
     ("tofmap.paper",),                       # experiments, evaluation, tables, studies
     ("tofmap.paper.plots",),                 # figures, explorers
+    ("tofmap.paper.narrative",),             # the notebooks' shared cells (tables and figures)
     ("tofmap.paper.reproduce",),             # the `tofmap reproduce` command
 )
 #: Where the tool ends: rooms below this index are the tool.

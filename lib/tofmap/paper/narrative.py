@@ -44,8 +44,7 @@ def reference_figure(dataset):
     """The laser's points and the sensors' positions of the dataset (Figure 3's top row)."""
     fig, ax = plots.new_figure("single")
     result_plots.draw_reference(ax, results.run_experiment(dataset, methods=(1,)))
-    ax.legend(loc="best", markerscale=6)
-    return fig
+    return fig  # `save_figure` adds the legend under the panel
 
 
 def seed_share(holds, text: str) -> str:

@@ -123,8 +123,14 @@ class Model:
 
 
 def _rows(res, **keys) -> list[dict]:
-    return [{**keys, "method": m, **{k: v for k, v in ev.errors.as_dict().items() if k in ROW_COLUMNS}}
-            for m, ev in res.evaluations.items()]
+    """One row per method: the tags of `keys` that are not row columns first, then
+    `ROW_COLUMNS` in their order."""
+    tags = [k for k in keys if k not in ROW_COLUMNS]
+    rows = []
+    for m, ev in res.evaluations.items():
+        row = {**keys, "method": m, **ev.errors.as_dict()}
+        rows.append({c: row[c] for c in (*tags, *ROW_COLUMNS) if c in row})
+    return rows
 
 
 def run_rows(job) -> list[dict]:

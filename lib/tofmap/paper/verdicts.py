@@ -108,8 +108,8 @@ def markdown(table: pd.DataFrame, claims: pd.Series) -> str:
              "|---|---|---|---|---|"]
     for c, row in table.iterrows():
         verdict_text = row["verdict"]
-        if row["verdict"] == FRAGILE and row["deciding parameters"] != "none":
-            verdict_text += f": decided by {row['deciding parameters']}"
+        if row["verdict"] != ROBUST and row["deciding parameters"] != "none":
+            verdict_text += f"; moved most by {row['deciding parameters']}"
         lines.append(f"| {c} | {claims[c]} | {row['at the model']} | {row['over the model ensemble']} | "
                      f"{verdict_text} |")
     return "\n".join(lines)

@@ -394,9 +394,14 @@ def test_figure3_map_panels_hold_every_pixel_and_circle_the_farthest(runs):
             far = pts[np.argmax(res.evaluations[m].errors.d_p)]
             np.testing.assert_allclose(circled, far)
         assert not any(ax.child_axes for ax in col)  # no insets
-    # the room's top panel is framed on the room, not on the outliers around it
-    (x0, x1), (y0, y1) = axes[0, 2].get_xlim(), axes[0, 2].get_ylim()
-    assert x1 - x0 < 6 and y1 - y0 < 6
+    # each top panel is framed by the rule of `column_frames`: on the scene alone when the maps
+    # reach more than ZOOM_RATIO times as far, else on the maps' frame
+    for ax, res in zip(axes[0], runs.values()):
+        top, full = result_plots.column_frames(res)
+        np.testing.assert_allclose([*ax.get_xlim(), *ax.get_ylim()], top)
+        spans = lambda b: np.array([b[1] - b[0], b[3] - b[2]])  # noqa: E731
+        if not np.allclose(top, full):  # framed on the scene: the maps reach that much farther
+            assert (spans(full) / spans(top)).max() > result_plots.ZOOM_RATIO
 
 
 def test_error_maps_draw_the_reference_beneath_on_a_log_scale(runs):

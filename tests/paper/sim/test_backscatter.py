@@ -19,7 +19,12 @@ DATA = Path(__file__).parent / "data"
 QUIET = sonar.SonarParams(timing_noise=0.0, crosstalk_rate=0.0, trigger_rate=0.0, speckle=False)
 
 
-def wall(d, material="painted_wall", half=20.0):
+#: The painted wall of these physics checks, at a fixed roughness of 0.2 mm rather than the
+#: calibrated one, so that a recalibration does not move what they check.
+PLASTER = replace(materials.MATERIALS["painted_wall"], roughness=0.2e-3)
+
+
+def wall(d, material=PLASTER, half=20.0):
     return Scene.from_spec([{"kind": "segment", "a": (-half, d), "b": (half, d), "material": material}])
 
 
@@ -77,7 +82,7 @@ def test_backscatter_zero_leaves_no_diffuse_candidate_and_the_mirror_echo_whole(
     c0 = echoes.echo_candidates(sc, [[0, 0]], [np.pi / 2], [[0, 0]], [np.pi / 2], p0)
     c1 = echoes.echo_candidates(sc, [[0, 0]], [np.pi / 2], [[0, 0]], [np.pi / 2], QUIET)
     assert echoes.DIFFUSE not in c0["kind"] and echoes.DIFFUSE in c1["kind"]
-    s = materials.MATERIALS["painted_wall"].scattering(beam.wavenumber(QUIET.c))
+    s = PLASTER.scattering(beam.wavenumber(QUIET.c))
     spec0 = c0["amplitude"][c0["kind"] == echoes.SPECULAR].max()
     spec1 = c1["amplitude"][c1["kind"] == echoes.SPECULAR].max()
     assert spec1 == pytest.approx(spec0 * np.sqrt(1 - s), rel=1e-12)   # energy kept
@@ -107,7 +112,7 @@ def test_diffuse_amplitude_closed_form_on_axis():
     diff = c["kind"] == echoes.DIFFUSE
     assert diff.sum() == 1
     rho = d / np.cos(i)
-    m = materials.MATERIALS["painted_wall"]
+    m = PLASTER
     s = m.scattering(beam.wavenumber(p.c))
     cell = p.c * p.pulse_cycles / beam.F0 / 2
     width = beam.two_way_width(p.c)

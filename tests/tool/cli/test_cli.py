@@ -132,9 +132,9 @@ def test_reproduce_is_the_reproductions_plugin_and_calls_write_all(tmp_path, mon
     from tofmap.paper import reproduce
 
     calls = []
-    monkeypatch.setattr(reproduce, "write_all", lambda directory: calls.append(directory) or [])
-    assert cli.main(["reproduce", "--out", str(tmp_path / "data")]) == 0
-    assert calls == [tmp_path / "data"] and (tmp_path / "data").is_dir()
+    monkeypatch.setattr(reproduce, "write_all", lambda directory, **kw: calls.append((directory, kw)) or [])
+    assert cli.main(["reproduce", "--out", str(tmp_path / "data"), "--seeds", "3", "--fresh"]) == 0
+    assert calls == [(tmp_path / "data", {"n_seeds": 3, "fresh": True})] and (tmp_path / "data").is_dir()
 
 
 def test_help_of_every_command_has_an_example(capsys):

@@ -1,6 +1,8 @@
 """Real robots' logs as a robotics user meets them (tofmap.io.laserdelay, bagrecover, the
 presets' laser mountings; tofmap bag2log, bag2laser): a p2os bag without /tf_static, a laser
 stamped late, a wrong preset, an unfinished recording, a bag without a laser."""
+import re
+
 import numpy as np
 import pytest
 
@@ -83,7 +85,8 @@ def test_the_preset_mounting_is_used_when_the_bag_has_none_and_said_so(bags, tmp
     captured = capsys.readouterr()
     assert "no laser mounting in /tf: the pioneer3dx preset's is used, x 0.018 m" in captured.err
     assert "ARIA p3dx.p: LaserX 18" in captured.err
-    assert "laser's stamps run 7" in captured.err and ": applied" in captured.err
+    found = re.search(r"laser's stamps run ([\d.]+) ms late", captured.err)
+    assert found and abs(float(found.group(1)) / 1e3 - DELAY) <= 0.010 and ": applied" in captured.err
     assert cli.main(["bag2laser", str(late), "--robot", "nomad200", "--out", str(out)]) == 2
     assert "documents no laser mounting" in capsys.readouterr().err
 

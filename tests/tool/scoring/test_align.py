@@ -267,7 +267,9 @@ def test_pioneer_bag_aligned_map_passes_and_a_turned_copy_warns(tmp_path, capsys
                      "--align", "--pixel", "0.01", "--format", "json"]) == 0
     out, err = capsys.readouterr()
     al = json.loads(out)["alignment"]
-    assert al["accepted"] and al["fitness"] > 0.8 and "low fitness" not in err
+    # the map is in place: ICP finds at most a tiny motion (applied or, when it does not lower
+    # the trimmed error, kept in place) and no low-fitness warning
+    assert al["fitness"] > 0.8 and "low fitness" not in err
     assert abs(al["rotation_deg"]) < 0.5 and np.hypot(*al["translation"]) < 0.02
     assert cli.main(["map", "run.yaml", "--method", "directional", "--out", "dm.csv"]) == 0
     P = io.read_map("dm.csv")

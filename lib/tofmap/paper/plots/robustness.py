@@ -48,7 +48,7 @@ def shares(ax, tables: dict[str, pd.DataFrame], title: str = "") -> None:
     ax.invert_yaxis()
     ax.set_xlim(-0.02, 1.02)
     ax.set_xlabel("share of runs in which the conclusion holds (90 % interval)")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="lower left", fontsize=8)
     if title:
         ax.set_title(title)
 
@@ -84,7 +84,7 @@ def tornado(ax, eff: pd.DataFrame, conclusion: str, overall: float | None = None
     ax.set_yticks(y, [p.replace("material.", "").replace("sonar.", "") for p in e["parameter"]])
     ax.invert_yaxis()
     ax.set_xlim(-0.02, 1.02)
-    ax.set_xlabel("share holding: lowest third (o) to highest third (\u25cf) of the range")
+    ax.set_xlabel("share holding: lowest (o) to highest (\u25cf) third")
     ax.set_title(title or conclusion)
 
 
