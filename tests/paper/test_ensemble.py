@@ -134,3 +134,15 @@ def test_stored_ablations_cover_their_seeds_and_variants():
     assert list(a.columns) == ensemble.ABLATION_COLUMNS
     assert set(a.variant) == set(ensemble.ABLATIONS)
     assert len(a) == len(ensemble.ABLATIONS) * 2 * 3 * ensemble.N_ABLATION_SEEDS
+
+
+def test_rows_reused_from_the_cache_are_written_as_they_were_stored(tmp_path):
+    # every row cached: no run is made, and the file written is the stored one's text
+    stored = ensemble.load_ensemble()
+    abl = ensemble.load_ensemble(name=ensemble.ABLATION_FILE)
+    rows, ablations = ensemble.run_all(n_seeds=2, ablation_seeds=2, cache=(stored, abl))
+    assert rows["e_mean"].dtype == float and ablations["e_mean"].dtype == float
+    written = ensemble.write_ensemble(rows, tmp_path / "seeds.csv").read_text().splitlines()
+    first = stored.groupby("experiment").seed.rank(method="dense") <= 2
+    expected = ensemble.write_ensemble(stored[first], tmp_path / "expected.csv").read_text().splitlines()
+    assert written == expected

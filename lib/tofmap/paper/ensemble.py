@@ -146,8 +146,10 @@ def run_all(experiments=PAPER_EXPERIMENTS, n_seeds: int = N_SEEDS, workers: int 
                     *keep_rows], ignore_index=True)
     abl = pd.concat([pd.DataFrame([r for _, part in parts for r in part], columns=ABLATION_COLUMNS),
                      *keep_abl], ignore_index=True)
-    df = df.astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
-    abl = abl.astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
+    # infer_objects: with every row cached, the frame of new rows is empty (object columns),
+    # and the concatenation would write its floats as "1.0" instead of "1.000000"
+    df = df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
+    abl = abl.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
     return (df.sort_values(["experiment", "seed", "method"], ignore_index=True),
             abl.sort_values(["variant", "experiment", "seed", "method"], ignore_index=True))
 

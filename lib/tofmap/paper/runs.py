@@ -186,7 +186,7 @@ def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=())
         made = [run_rows(j) for j in todo]
     df = pd.concat([pd.DataFrame([r for part in made for r in part], columns=cols), *keep],
                    ignore_index=True)
-    df = df.astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
+    df = df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
     return df.sort_values([*tags, "experiment", "seed", "method"], ignore_index=True)
 
 
