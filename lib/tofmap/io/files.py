@@ -171,6 +171,9 @@ def read_bytes(path, what: str = "file") -> bytes:
     return data
 
 
+BOM = b"\xef\xbb\xbf"  #: the UTF-8 byte-order mark, dropped from the start of a text file
+
+
 def decode_text(data: bytes, path) -> str:
     """UTF-8 text (a leading byte-order mark dropped); undecodable bytes are a FormatError
     naming the line.
@@ -181,12 +184,12 @@ def decode_text(data: bytes, path) -> str:
     """
     from ..validation import FormatError
 
+    body = data.removeprefix(BOM)  # the mark dropped first, so error positions are body's
     try:
-        return data.decode("utf-8-sig")
+        return body.decode("utf-8")
     except UnicodeDecodeError as exc:
-        at = exc.start + (3 if data.startswith(b"\xef\xbb\xbf") else 0)  # counted after the BOM
-        line = data.count(b"\n", 0, at) + 1
-        raise FormatError(f"{shown(path)}: not UTF-8 text (byte 0x{data[at]:02x} on line "
+        line = body.count(b"\n", 0, exc.start) + 1
+        raise FormatError(f"{shown(path)}: not UTF-8 text (byte 0x{body[exc.start]:02x} on line "
                           f"{line})") from None
 
 
@@ -446,6 +449,6 @@ def atomic_path(path, suffix: str = ".tmp", inputs=()):
         yield temps[target]
 
 
-__all__ = ["shown", "Limits", "LIMITS", "LIMIT_OPTIONS", "limits", "check_limit", "existing",
+__all__ = ["BOM", "shown", "Limits", "LIMITS", "LIMIT_OPTIONS", "limits", "check_limit", "existing",
            "read_bytes", "decode_text", "read_text_file", "need", "OutputPlan",
            "writable_target", "atomic_path", "deferred_signals"]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 from ..validation import FormatError
-from .files import shown
+from .files import BOM, shown
 
 #: Longest line (bytes, without its ending) a text table may hold, 1 MiB: a row of a map or
 #: a readings table takes under 200 bytes; a megabyte is a file that is not a table.
@@ -84,12 +84,13 @@ def lines(path, limit: int = MAX_LINE):
     >>> tmp.cleanup()
     """
     for no, raw in raw_lines(path, limit):
+        if no == 1:
+            raw = raw.removeprefix(BOM)
         try:
-            text = raw.decode("utf-8-sig" if no == 1 else "utf-8")
+            text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
-            at = exc.start + (3 if no == 1 and raw.startswith(b"\xef\xbb\xbf") else 0)
             raise FormatError(f"{shown(path)}: line {no} is not UTF-8 text (byte "
-                              f"0x{raw[at]:02x})") from None
+                              f"0x{raw[exc.start]:02x})") from None
         yield no, text
 
 
