@@ -66,8 +66,46 @@ def nearest_distances(P, Q, workers: int = -1) -> tuple[np.ndarray, np.ndarray]:
     return nearest(P, Q, workers)
 
 
+class DerivedCriteria:
+    """What follows from a result's two directed means and its counts, shared by `MapErrors`
+    (in memory) and `tofmap.tiled.TiledErrors` (tile by tile): the Chamfer distance, the
+    modified Hausdorff distance and the table row of every criterion. A subclass holds
+    ``mean_pq``, ``mean_qp``, ``n_p``, ``n_q`` and the criteria of `facts.CRITERIA`.
+
+    Examples
+    --------
+    Mean distances 3 (P to Q) and 2 (Q to P):
+
+    >>> e = MapErrors.from_distances([1.0, 2.0, 6.0], [1.0, 3.0])
+    >>> isinstance(e, DerivedCriteria), e.chamfer, e.modified_hausdorff
+    (True, 5.0, 3.0)
+    """
+
+    @property
+    def chamfer(self) -> float:
+        """Chamfer distance mean(d_p) + mean(d_q) = 2 E_mean (see `chamfer`)."""
+        return self.mean_pq + self.mean_qp
+
+    @property
+    def modified_hausdorff(self) -> float:
+        """Dubuisson-Jain modified Hausdorff distance max(mean(d_p), mean(d_q))."""
+        return max(self.mean_pq, self.mean_qp)
+
+    def as_dict(self) -> dict:
+        """Every criterion of `facts.CRITERIA` under its key, then the point counts: one
+        table row (pandas, CSV, JSON).
+
+        Examples
+        --------
+        >>> row = MapErrors.from_distances([1.0, 2.0, 6.0], [1.0, 3.0]).as_dict()
+        >>> row["e_mean"], row["chamfer"], row["n_p"], row["n_q"]
+        (2.5, 5.0, 3, 2)
+        """
+        return {**{c.key: c.of(self) for c in CRITERIA}, "n_p": self.n_p, "n_q": self.n_q}
+
+
 @dataclass(frozen=True, eq=False)
-class MapErrors:
+class MapErrors(DerivedCriteria):
     """Every criterion of Section 2 for one pair of maps (P, Q), from one `compare`.
 
     Attributes
@@ -155,16 +193,6 @@ class MapErrors:
         """Index of the point of Q that sets h(Q, P)."""
         return int(np.argmax(self.d_q))
 
-    @property
-    def chamfer(self) -> float:
-        """Chamfer distance mean(d_p) + mean(d_q) = 2 E_mean (see `chamfer`)."""
-        return self.mean_pq + self.mean_qp
-
-    @property
-    def modified_hausdorff(self) -> float:
-        """Dubuisson-Jain modified Hausdorff distance max(mean(d_p), mean(d_q))."""
-        return max(self.mean_pq, self.mean_qp)
-
     def partial_hausdorff(self, f: float = 0.5) -> float:
         """Huttenlocher's partial h(P, Q): the K-th ranked d_p, K = max(1, ceil(f N1)).
 
@@ -187,22 +215,7 @@ class MapErrors:
         FScore(f=0.5, precision=0.5, recall=0.5)
         """
         tau = positive(tau, "tau")
-        precision = float(np.mean(self.d_p <= tau))
-        recall = float(np.mean(self.d_q <= tau))
-        total = precision + recall
-        return FScore(2 * precision * recall / total if total else 0.0, precision, recall)
-
-    def as_dict(self) -> dict:
-        """Every criterion of `facts.CRITERIA` under its key, then the point counts: one
-        table row (pandas, CSV, JSON).
-
-        Examples
-        --------
-        >>> row = MapErrors.from_distances([1.0, 2.0, 6.0], [1.0, 3.0]).as_dict()
-        >>> row["e_mean"], row["chamfer"], row["n_p"], row["n_q"]
-        (2.5, 5.0, 3, 2)
-        """
-        return {**{c.key: c.of(self) for c in CRITERIA}, "n_p": self.n_p, "n_q": self.n_q}
+        return FScore.of(float(np.mean(self.d_p <= tau)), float(np.mean(self.d_q <= tau)))
 
     def scaled(self, factor: float) -> MapErrors:
         """The same errors in other units (e.g. pixels -> metres: factor = pixel size).
@@ -388,6 +401,16 @@ class FScore(NamedTuple):
     f: float
     precision: float
     recall: float
+
+    @classmethod
+    def of(cls, precision: float, recall: float) -> FScore:
+        """The F-score of a precision and a recall (0 when both are 0).
+
+        >>> FScore.of(1.0, 0.8)
+        FScore(f=0.888888888888889, precision=1.0, recall=0.8)
+        """
+        total = precision + recall
+        return cls(2 * precision * recall / total if total else 0.0, precision, recall)
 
 
 def f_score(P, Q, tau: float) -> FScore:

@@ -24,8 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..facts import CRITERIA
-from ..criteria import FScore
+from ..criteria import DerivedCriteria, FScore
 from ..validation import positive
 from . import passes
 from .grid import TileGrid, choose_grid, key_name
@@ -39,7 +38,7 @@ SAMPLE = 2_000_000
 
 
 @dataclasses.dataclass(frozen=True)
-class TiledErrors:
+class TiledErrors(DerivedCriteria):
     """The criteria of `metrics.MapErrors`, from the tiled comparison (no per-point arrays).
 
     Besides the criteria: ``tiles`` (occupied tiles), ``unresolved`` (points whose neighbour
@@ -82,27 +81,13 @@ class TiledErrors:
     grid: TileGrid
     within: dict = dataclasses.field(default_factory=dict, repr=False)
 
-    @property
-    def chamfer(self) -> float:
-        return self.mean_pq + self.mean_qp
-
-    @property
-    def modified_hausdorff(self) -> float:
-        return max(self.mean_pq, self.mean_qp)
-
     def f_score(self, tau: float) -> FScore:
         """F-score at a tau given to `compare_tiled`, as `MapErrors.f_score` computes it."""
         tau = positive(tau, "tau")
         if tau not in self.within:
             raise ValueError(f"tau {tau:g}: not computed; give it to compare_tiled(taus=...)")
         p_in, q_in = self.within[tau]
-        precision, recall = p_in / self.n_p, q_in / self.n_q
-        total = precision + recall
-        return FScore(2 * precision * recall / total if total else 0.0, precision, recall)
-
-    def as_dict(self) -> dict:
-        """As `MapErrors.as_dict`: every criterion of `facts.CRITERIA`, then n_p and n_q."""
-        return {**{c.key: c.of(self) for c in CRITERIA}, "n_p": self.n_p, "n_q": self.n_q}
+        return FScore.of(p_in / self.n_p, q_in / self.n_q)
 
 
 def _source(x, dims, chunk_points):
