@@ -1,26 +1,8 @@
-"""Input checks shared by every public function that takes point maps, and the kinds of
-input problem.
+"""Input checks shared by every public function that takes point maps.
 
 One place decides what a valid map is, so that `metrics`, `grid` and `io` give the same
-clear message for the same problem. Each kind of problem a user can fix has one exception
-type, raised alike by the library and reported alike by the command line (one line naming
-the file, exit status 2). All are ValueErrors, so ``except ValueError`` catches them all:
-
-=====================  ==============================================================
-`FormatError`          a file's content is not what its format says (bad header, a
-                       non-numeric cell, a ragged row, a truncated image ...)
-`NotAFileError`        the path is a folder, a FIFO, a device: only regular files are read
-`LimitError`           an input exceeds a size limit (file size, points, pixels, readings;
-                       `tofmap.io.files.LIMITS`), with the option that raises it
-`UnitError`            values that are surely in another unit (degrees given as radians,
-                       millimetres as metres)
-`OutputError`          an output cannot be written safely (a folder, read-only, an input,
-                       an unnamed file it would replace, a failed write)
-`MissingExtraError`    an optional package for a file format is not installed
-=====================  ==============================================================
-
-A missing file stays FileNotFoundError. Values that are suspicious but could be meant give
-an `InputWarning` instead (the command line prints it as one ``tofmap: warning:`` line).
+clear message for the same problem; the kinds of problem, one exception type each, are in
+`tofmap.errors` (imported here too, where the library has always had them).
 """
 from __future__ import annotations
 
@@ -28,38 +10,8 @@ import reprlib
 
 import numpy as np
 
-
-class InputError(ValueError):
-    """An input problem the user can fix; the message starts with the file or option."""
-
-
-class FormatError(InputError):
-    """A file's content does not follow its format."""
-
-
-class NotAFileError(InputError):
-    """A path that is not a regular file (folder, FIFO, device, socket)."""
-
-
-class LimitError(InputError):
-    """An input larger than a limit of `tofmap.io.files.LIMITS`; the message says how to
-    raise it."""
-
-
-class UnitError(InputError):
-    """Values that are surely in another unit than the one expected."""
-
-
-class OutputError(InputError):
-    """An output file that cannot be written without losing or changing a user's file."""
-
-
-class MissingExtraError(InputError, ImportError):
-    """An optional package needed for a file format is not installed."""
-
-
-class InputWarning(UserWarning):
-    """A value that looks like a mistake but could be meant."""
+from .errors import (EmptyMapError, FormatError, InputError, InputWarning, LimitError,  # noqa: F401
+                     MissingExtraError, NotAFileError, OutputError, UnitError)
 
 
 #: How a value read from a file is shown in a message: a few elements of a list, the start
@@ -184,7 +136,7 @@ def as_points(points, name: str = "points", min_points: int = 1) -> np.ndarray:
         )
     if arr.shape[0] < min_points:
         what = "is empty" if arr.shape[0] == 0 else f"has {arr.shape[0]} point(s)"
-        raise ValueError(f"{name}: {what}; at least {min_points} point(s) needed")
+        raise EmptyMapError(f"{name}: {what}; at least {min_points} point(s) needed")
     exact_float64(arr, name)
     arr = arr.astype(np.float64, copy=False)
     bad = ~np.isfinite(arr).all(axis=1)
@@ -248,7 +200,7 @@ def flag(value, name: str) -> bool:
     (True, False, False)
     >>> flag("maybe", "negate")
     Traceback (most recent call last):
-    tofmap.validation.FormatError: negate must be true or false, got 'maybe'
+    tofmap.errors.FormatError: negate must be true or false, got 'maybe'
     """
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
@@ -272,7 +224,7 @@ def whole_number(value, name: str) -> int:
     (1, 2)
     >>> whole_number(1.5, "version")  # never rounded
     Traceback (most recent call last):
-    tofmap.validation.FormatError: version must be an integer, got 1.5
+    tofmap.errors.FormatError: version must be an integer, got 1.5
     """
     if isinstance(value, (bool, np.bool_)):
         raise FormatError(f"{name} must be an integer, got {brief(value)}")
@@ -297,7 +249,7 @@ def integer_ids(values, name: str) -> np.ndarray:
     [3, 4, 5]
     >>> integer_ids([1, 0.7], "sensor")  # never truncated to 0
     Traceback (most recent call last):
-    tofmap.validation.FormatError: sensor must hold integers, got 0.7 (row 2)
+    tofmap.errors.FormatError: sensor must hold integers, got 0.7 (row 2)
     """
     arr = np.asarray(values)
     if np.iscomplexobj(arr):
@@ -408,7 +360,7 @@ def radians(values, name: str, hint: str = "", unwrapped: bool = False) -> np.nd
     [0.0, 1.57]
     >>> radians([0.0, 90.0], "mount")
     Traceback (most recent call last):
-    tofmap.validation.UnitError: mount holds angles up to 90, beyond 2 pi: degrees, not radians?
+    tofmap.errors.UnitError: mount holds angles up to 90, beyond 2 pi: degrees, not radians?
     """
     a = np.asarray(values, dtype=float)
     finite = np.abs(a[np.isfinite(a)])
@@ -429,7 +381,7 @@ def sonar_metres(values, name: str, hint: str = "") -> np.ndarray:
     [0.5, 2.0, 9.5]
     >>> sonar_metres([500, 2000, 9500], "range")  # millimetres
     Traceback (most recent call last):
-    tofmap.validation.UnitError: range: the median range is 2000, more than 50 m, beyond any sonar's reach: ...metres?
+    tofmap.errors.UnitError: range: the median range is 2000, more than 50 m, beyond any sonar's reach: ...metres?
     """
     r = np.asarray(values, dtype=float)
     finite = r[np.isfinite(r)]
@@ -441,6 +393,6 @@ def sonar_metres(values, name: str, hint: str = "") -> np.ndarray:
 
 
 __all__ = ["shown", "InputError", "FormatError", "NotAFileError", "LimitError", "UnitError", "OutputError",
-           "MissingExtraError", "InputWarning", "as_points", "as_point_pair", "positive", "flag",
+           "MissingExtraError", "EmptyMapError", "InputWarning", "as_points", "as_point_pair", "positive", "flag",
            "whole_number", "integer_ids", "real_array", "flags", "brief", "clip", "exact_float64",
            "radians", "sonar_metres", "TWO_PI", "SONAR_MEDIAN_LIMIT"]

@@ -24,7 +24,8 @@ LIB = ROOT / "lib"
 #: The rooms, bottom first: the tool (0-12), then the reproduction (13-18). A module belongs
 #: to the room with the longest prefix of its name.
 ROOMS = (
-    ("tofmap.facts", "tofmap.validation", "tofmap.progress"),  # pure data, input checks, progress
+    # pure data, error types, input checks, progress
+    ("tofmap.facts", "tofmap.errors", "tofmap.validation", "tofmap.progress"),
     ("tofmap.hardware",),                    # the transducer, the robots' rings
     ("tofmap.readings",),                    # the Readings container
     ("tofmap.grid", "tofmap.neighbours", "tofmap.zorder", "tofmap.voxel"),  # pixels, voxels; neighbour engine, Z-order

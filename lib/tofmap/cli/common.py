@@ -66,7 +66,7 @@ def _megabytes(text: str) -> int:
 
 
 def add_limit_options(parser, bags: bool = False) -> None:
-    """--max-file-mb, --max-points, --max-pixels, --max-readings (`tofmap.io.files.Limits`),
+    """--max-file-mb, --max-points, --max-pixels, --max-readings (`tofmap.io.input_limits.Limits`),
     and for the commands that read ROS bags (`bags`) --max-chunk-mb."""
     from ..io.files import Limits
 

@@ -45,7 +45,7 @@ def bag_files(path) -> list[Path]:
     ...     bag_files(tmp)
     Traceback (most recent call last):
         ...
-    tofmap.validation.NotAFileError: .../data_0: is a FIFO (named pipe), not a file; only regular files are read
+    tofmap.errors.NotAFileError: .../data_0: is a FIFO (named pipe), not a file; only regular files are read
     """
     path = Path(path)
     meta_path = existing(path / "metadata.yaml")
@@ -151,7 +151,7 @@ def bounded_decompression(bag):
     ...     reader.decompressors["bz2"](bz2.compress(b"\\0" * 10**6))
     Traceback (most recent call last):
         ...
-    tofmap.validation.LimitError: run.bag: a bz2 chunk inflates to more than 0 MB, the limit ...
+    tofmap.errors.LimitError: run.bag: a bz2 chunk inflates to more than 0 MB, the limit ...
     >>> reader.decompressors["bz2"] is bz2.decompress
     True
     """
@@ -215,7 +215,7 @@ def check_chunks(reader, bag) -> None:
     ...         check_chunks(reader, bag)
     Traceback (most recent call last):
         ...
-    tofmap.validation.LimitError: .../tiny.bag: an uncompressed chunk inflates to more than 0 MB, the limit ...
+    tofmap.errors.LimitError: .../tiny.bag: an uncompressed chunk inflates to more than 0 MB, the limit ...
     """
     from rosbags.rosbag1 import reader as reader1
 

@@ -52,7 +52,7 @@ def open_las(path):
     >>> _ = path.write_bytes(path.read_bytes()[:-10])
     >>> open_las(path)
     Traceback (most recent call last):
-    tofmap.validation.FormatError: .../s.las: the LAS header claims 3 points (60 bytes) but the file holds 50 bytes of point data: truncated or crafted
+    tofmap.errors.FormatError: .../s.las: the LAS header claims 3 points (60 bytes) but the file holds 50 bytes of point data: truncated or crafted
     >>> tmp.cleanup()
     """
     path = existing(path, sized=False)
@@ -95,7 +95,7 @@ def read_chunk(reader, path, start: int, count: int) -> np.ndarray:
     [[1.5, 2.0, 0.25], [2.5, 3.0, 0.5]]
     >>> read_chunk(reader, path, 2, 2)
     Traceback (most recent call last):
-    tofmap.validation.FormatError: .../s.las: the LAS header claims 4 points or more but the file holds 3
+    tofmap.errors.FormatError: .../s.las: the LAS header claims 4 points or more but the file holds 3
     >>> reader.close(); tmp.cleanup()
     """
     laspy = need("laspy", path)

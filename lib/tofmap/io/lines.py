@@ -80,7 +80,7 @@ def lines(path, limit: int = MAX_LINE):
     >>> next(rows)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../t.csv: line 2 is not UTF-8 text (byte 0xff)
+    tofmap.errors.FormatError: .../t.csv: line 2 is not UTF-8 text (byte 0xff)
     >>> tmp.cleanup()
     """
     for no, raw in raw_lines(path, limit):

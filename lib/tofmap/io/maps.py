@@ -158,7 +158,7 @@ def read_text(path) -> np.ndarray:
     >>> read_text(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../walls.txt: line 3, column 2 holds the non-numeric value 'n/a'
+    tofmap.errors.FormatError: .../walls.txt: line 3, column 2 holds the non-numeric value 'n/a'
     >>> tmp.cleanup()
     """
     return read_points(path)
@@ -295,7 +295,7 @@ def output_plan(path, format: str | None = None, inputs=()) -> OutputPlan:
     >>> output_plan(mine, inputs=[mine])
     Traceback (most recent call last):
         ...
-    tofmap.validation.OutputError: .../in.csv: is also an input of this command; write the ...
+    tofmap.errors.OutputError: .../in.csv: is also an input of this command; write the ...
     >>> tmp.cleanup()
     """
     fmt = format_for(path, format)

@@ -81,7 +81,7 @@ def pcd_header(path) -> PcdHeader:
     >>> pcd_header(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../crafted.pcd: the PCD header claims 1,000,000 points (12,000,000 bytes) but the file holds 12 bytes of data: truncated or crafted
+    tofmap.errors.FormatError: .../crafted.pcd: the PCD header claims 1,000,000 points (12,000,000 bytes) but the file holds 12 bytes of data: truncated or crafted
     >>> tmp.cleanup()
     """
     path = existing(path, sized=False)

@@ -168,7 +168,7 @@ def check_mountings(table: pd.DataFrame, source: str = "mountings") -> pd.DataFr
     >>> check_mountings(ring)
     Traceback (most recent call last):
         ...
-    tofmap.validation.UnitError: mountings: a transducer 136 from the robot's centre, more than 2 m: millimetres, not metres?
+    tofmap.errors.UnitError: mountings: a transducer 136 from the robot's centre, more than 2 m: millimetres, not metres?
     >>> check_mountings(ring.assign(x=ring["x"] / 1000, y=ring["y"] / 1000))["x"].tolist()
     [0.069, 0.114]
     """
@@ -208,7 +208,7 @@ def read_mountings(path, angle_unit: str = "rad") -> pd.DataFrame:
     >>> read_mountings(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.UnitError: .../ring.csv: mounting angles up to 90, beyond 2 pi: degrees, not radians? ...
+    tofmap.errors.UnitError: .../ring.csv: mounting angles up to 90, beyond 2 pi: degrees, not radians? ...
     >>> tmp.cleanup()
     """
     if angle_unit not in ("rad", "deg"):

@@ -100,7 +100,7 @@ def open_bag(path):
     ...     pass
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../broken.bag: not a readable ROS bag (...)
+    tofmap.errors.FormatError: .../broken.bag: not a readable ROS bag (...)
     >>> tmp.cleanup()
     """
     need("rosbags", path)
@@ -183,7 +183,7 @@ def choose(topics, kinds, named, what: str, option: str, path, many: bool = Fals
     >>> choose(topics, ("pose",), None, "pose", "--odom", "run.bag")
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: run.bag: several pose topics (/pose (nav_msgs/msg/Odometry, 200 messages); /odom (nav_msgs/msg/Odometry, 50 messages)); name one with --odom
+    tofmap.errors.FormatError: run.bag: several pose topics (/pose (nav_msgs/msg/Odometry, 200 messages); /odom (nav_msgs/msg/Odometry, 50 messages)); name one with --odom
     """
     by_name = {t.topic: t for t in topics}
     if named:

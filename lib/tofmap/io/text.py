@@ -156,12 +156,12 @@ def read_points(path) -> np.ndarray:
     >>> read_points(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../map.csv: line 3 has 3 columns, expected 2 like the first data line
+    tofmap.errors.FormatError: .../map.csv: line 3 has 3 columns, expected 2 like the first data line
     >>> _ = path.write_text("x,y\\n9007199254740993,0\\n")
     >>> read_points(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../map.csv: line 2, column 1 holds the integer 9007199254740993, which float64 cannot hold exactly ...
+    tofmap.errors.FormatError: .../map.csv: line 2, column 1 holds the integer 9007199254740993, which float64 cannot hold exactly ...
     >>> tmp.cleanup()
     """
     path = existing(path)
@@ -259,12 +259,12 @@ def read_table(path, what: str = "table") -> pd.DataFrame:
     >>> read_table(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../ranges.csv: line 2 has 2 columns, expected 3 like the header
+    tofmap.errors.FormatError: .../ranges.csv: line 2 has 2 columns, expected 3 like the header
     >>> _ = path.write_text("t,sensor_id,range\\n0.0,1,0.8,9\\n0.1,2,6.5,9\\n")
     >>> read_table(path)
     Traceback (most recent call last):
         ...
-    tofmap.validation.FormatError: .../ranges.csv: line 2 has 4 columns, expected 3 like the header
+    tofmap.errors.FormatError: .../ranges.csv: line 2 has 4 columns, expected 3 like the header
     >>> tmp.cleanup()
     """
     path = existing(path)

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..facts import PIXEL_SIZE
 from ..readings import Readings, beam_of, half_angle
-from ..validation import positive
+from ..validation import EmptyMapError, positive
 from .intersections import (MAX_PAIRS_IN_MEMORY, Intersections, _circles_meet, arc_bounding_boxes,
                             candidate_pairs, check_pairs, crossing_angle, crossing_angles,
                             intersect_arcs)
@@ -56,7 +56,7 @@ def as_readings(readings, who: str, theta0=None) -> tuple[Readings, float]:
     >>> as_readings(r[1:], "atm")
     Traceback (most recent call last):
         ...
-    ValueError: atm: the input has no echoes (1 no-echo readings); at least one reading with an echo is needed
+    tofmap.errors.EmptyMapError: atm: the input has no echoes (1 no-echo readings); at least one reading with an echo is needed
     """
     if not isinstance(readings, Readings):
         raise ValueError(f"{who}: expected a tofmap.Readings, got {type(readings).__name__}")
@@ -64,7 +64,7 @@ def as_readings(readings, who: str, theta0=None) -> tuple[Readings, float]:
     r = readings.echoes()
     if len(r) == 0:
         what = "is empty" if len(readings) == 0 else f"has no echoes ({len(readings)} no-echo readings)"
-        raise ValueError(f"{who}: the input {what}; at least one reading with an echo is needed")
+        raise EmptyMapError(f"{who}: the input {what}; at least one reading with an echo is needed")
     return r, theta0
 
 

@@ -28,6 +28,7 @@ from ..facts import METHOD_NUMBERS, PAPER_CRITERIA, PIXEL_SIZE
 from ..grid import pixel_centres
 from ..mapping import METHODS
 from ..neighbours import nearest
+from ..validation import EmptyMapError
 from .evaluation import evaluate_map, laser_view, reference_points, views
 from .experiments import PAPER_EXPERIMENTS, Dataset
 from .paths import data_dir
@@ -69,7 +70,7 @@ def run_experiment(dataset: Dataset, methods=METHOD_NUMBERS, pixel_size: float =
     # the crop of Q to the sonar's view does not depend on the map: once for all methods
     seen = p_view.contains(Q)
     if not seen.any():
-        raise ValueError("no point of Q lies inside the mapping sensor's view")
+        raise EmptyMapError("no point of Q lies inside the mapping sensor's view")
     maps, evaluations = {}, {}
     for m in methods:
         maps[m] = METHODS[m](dataset.readings, **params.get(m, {}))

@@ -24,6 +24,7 @@ import pandas as pd
 from .. import facts
 from ..facts import TABLE_CRITERIA
 from ..mapping import METHODS
+from ..validation import EmptyMapError
 from .experiments import EXPERIMENTS, GENERATOR_VERSION, RANGE_SCALE_SD, generate
 from .results import run_experiment
 from .sim import laser, materials, robot, sonar
@@ -143,24 +144,15 @@ def run_rows(job) -> list[dict]:
     keys = dict(seed=seed, experiment=experiment, model_key=model.key(experiment), **tags)
     try:
         return _rows(run_experiment(d, params=model.methods), **keys)
-    except ValueError as exc:
-        if not _empty(exc):
-            raise
+    except EmptyMapError:
+        pass
     rows = []
     for m in facts.METHOD_NUMBERS:
         try:
             rows += _rows(run_experiment(d, methods=(m,), params=model.methods), **keys)
-        except ValueError as exc:
-            if not _empty(exc):
-                raise
+        except EmptyMapError:
             rows.append({**keys, "method": m, "n_p": 0})
     return rows
-
-
-def _empty(exc: ValueError) -> bool:
-    """Whether `exc` says a map had no point to score: none at all (`validation.as_points`) or
-    none inside the reference sensor's view (`scoring.views.crop_to_common_view`)."""
-    return "is empty" in str(exc) or "no point of P lies inside" in str(exc)
 
 
 def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=()) -> pd.DataFrame:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..readings import beam_of
-from ..validation import as_points
+from ..validation import EmptyMapError, as_points
 
 
 def _sector_test(X, O, u, cos_half, rmax):
@@ -333,7 +333,7 @@ def crop_to_common_view(P, Q, p_view: View | None = None, q_view: View | None = 
     keep_p = q_view.contains(P) if q_view is not None else np.ones(len(P), bool)
     keep_q = p_view.contains(Q) if p_view is not None else np.ones(len(Q), bool)
     if not keep_p.any():
-        raise ValueError(f"no point of {names[0]} lies inside the reference sensor's view")
+        raise EmptyMapError(f"no point of {names[0]} lies inside the reference sensor's view")
     if not keep_q.any():
-        raise ValueError(f"no point of {names[1]} lies inside the mapping sensor's view")
+        raise EmptyMapError(f"no point of {names[1]} lies inside the mapping sensor's view")
     return P[keep_p], Q[keep_q], int((~keep_p).sum()), int((~keep_q).sum())

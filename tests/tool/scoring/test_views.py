@@ -99,3 +99,32 @@ def test_sonar_view_reaches_past_the_echo_or_to_the_maximum_range():
     inside = v.contains([(1.0 / np.cos(theta0) + 0.04, 0.0), (1.0 / np.cos(theta0) + 0.06, 0.0),
                          (-6.4, 0.0)])
     np.testing.assert_array_equal(inside, [True, False, True])
+
+
+def test_nothing_to_score_is_its_own_exception_type():
+    """A run with nothing to score is recognised by its type (tofmap.errors.EmptyMapError, a
+    ValueError), never by a message's wording: too few points, nothing inside the other
+    sensor's view, readings without an echo."""
+    from tofmap import Readings
+    from tofmap.errors import EmptyMapError, InputError
+    from tofmap.mapping import atm
+    from tofmap.scoring.views import View, crop_to_common_view
+    from tofmap.validation import as_points
+
+    with pytest.raises(EmptyMapError, match="P: is empty"):
+        as_points(np.empty((0, 2)), "P")
+    with pytest.raises(EmptyMapError, match="has 1 point"):
+        as_points([(0.0, 0.0)], "P", min_points=2)
+    far = View(np.array([[0.0, 0.0]]), np.array([-np.pi / 2]), 0.1)
+    wall = [(x, 1.0) for x in np.linspace(-1, 1, 5)]
+    with pytest.raises(EmptyMapError, match="no point of P lies inside"):
+        crop_to_common_view(wall, wall, q_view=far)
+    with pytest.raises(EmptyMapError, match="no point of Q lies inside"):
+        crop_to_common_view(wall, wall, p_view=far)
+    silent = Readings([[0.0, 0.0]], [0.0], [5.0], echo=[False])
+    with pytest.raises(EmptyMapError, match="has no echoes"):
+        atm(silent)
+    # other bad input is not "empty": a NaN is a ValueError of another kind
+    with pytest.raises(ValueError) as info:
+        as_points([(0.0, np.nan)], "P")
+    assert not isinstance(info.value, (EmptyMapError, InputError))
