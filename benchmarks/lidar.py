@@ -56,12 +56,15 @@ def write_map(path: Path, n: int, seed: int, outliers: float = 0.0, dims: int = 
 
 
 class PeakMemory:
-    """The peak resident memory of this process and all its children, sampled."""
+    """The peak resident memory of this process and all its children, sampled: of the whole
+    tree (`peak`), and of each process (`peaks`, by pid: resident, and resident less shared,
+    i.e. without the file pages a memory map brings in, which the kernel can drop)."""
 
     def __init__(self, every: float = 0.2):
         import psutil
 
         self.proc, self.every, self.peak, self._stop = psutil.Process(), every, 0, False
+        self.peaks = {}
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self):
@@ -72,9 +75,12 @@ class PeakMemory:
             try:
                 for p in [self.proc] + self.proc.children(recursive=True):
                     try:
-                        total += p.memory_info().rss
+                        m = p.memory_info()
                     except psutil.Error:
-                        pass
+                        continue
+                    total += m.rss
+                    rss, own = self.peaks.get(p.pid, (0, 0))
+                    self.peaks[p.pid] = (max(rss, m.rss), max(own, m.rss - m.shared))
             except psutil.Error:
                 pass
             self.peak = max(self.peak, total)
@@ -90,21 +96,20 @@ class PeakMemory:
 
 
 def tiled_run(a, b, workers: int, memory: str, **kw):
+    """(result, seconds, the tree's peak, each worker's sampled peaks, whether a worker was
+    restarted). A worker's own peak is sampled from outside (`PeakMemory`), not read from its
+    ru_maxrss, which a process started by fork and exec inherits from its parent."""
     from tofmap.tiled import Runner, compare_tiled
 
     with PeakMemory() as mem:
         t0 = time.perf_counter()
         with Runner(None, n_workers=workers, memory_limit=memory) as run:
+            before = set(run.client.run(os.getpid).values())
             res = compare_tiled(a, b, runner=run, **kw)
-            worker_peaks = run.client.run(_worker_peak)
+            after = set(run.client.run(os.getpid).values())
         seconds = time.perf_counter() - t0
-    return res, seconds, mem.peak, sorted(worker_peaks.values())
-
-
-def _worker_peak():
-    import resource
-
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peaks = [mem.peaks.get(pid, (0, 0)) for pid in sorted(before | after)]
+    return res, seconds, mem.peak, peaks, before != after
 
 
 def memory_run(a, b):
@@ -158,7 +163,8 @@ def check(n: int) -> None:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--points", type=float, default=2e8)
-    ap.add_argument("--in-memory", type=float, default=2e7)
+    ap.add_argument("--in-memory", type=float, default=2e7,
+                    help="the size also scored in memory, for the ratio (0: none)")
     ap.add_argument("--dir", default="/tmp/tofmap-bench-lidar")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--memory", default="2GB")
@@ -170,20 +176,21 @@ def main(argv=None):
     print(f"machine: {os.cpu_count()} cores; workers {args.workers} x {args.memory}")
     if args.check:
         check(int(args.check))
-    sizes = [int(args.in_memory)] + ([int(args.points)] if args.points > args.in_memory else [])
-    results = {}
+    sizes = ([int(args.in_memory)] if args.in_memory else []) + \
+        ([int(args.points)] if args.points > args.in_memory else [])
     for n in sizes:
         t0 = time.perf_counter()
         a = write_map(folder / f"P_{n}.npy", n, seed=1, outliers=0.005)
         b = write_map(folder / f"Q_{n}.npy", n, seed=2)
         print(f"n = {n:.1e}: maps written in {time.perf_counter() - t0:.0f} s "
               f"({gb(2 * n * 24)} on disk)")
-        res, sec, peak, workers = tiled_run(a, b, args.workers, args.memory)
-        print(f"  tiled (Dask): {sec:.1f} s, peak memory {gb(peak)} (process tree), workers' peaks "
-              f"{', '.join(gb(w) for w in workers)}; {res.tiles} tiles, {res.unresolved} points past "
-              f"the halo; E_mean {res.e_mean:.6g}, E_median {res.e_median:.6g}, H {res.hausdorff:.6g}")
-        results[n] = (res, sec, peak)
-        if n == sizes[0]:
+        res, sec, peak, workers, restarted = tiled_run(a, b, args.workers, args.memory)
+        print(f"  tiled (Dask): {sec:.1f} s, peak memory {gb(peak)} (process tree); workers' peaks "
+              f"{', '.join(f'{gb(r)} resident ({gb(o)} without shared file pages)' for r, o in workers)}"
+              f"; {'a worker was restarted' if restarted else 'no worker restarted'}; {res.tiles} "
+              f"tiles, {res.unresolved} points past the halo; E_mean {res.e_mean:.6g}, E_median "
+              f"{res.e_median:.6g}, H {res.hausdorff:.6g}")
+        if n == int(args.in_memory):
             m, msec, mpeak = memory_run(a, b)
             print(f"  in memory (metrics.compare): {msec:.1f} s, peak memory {gb(mpeak)}; "
                   f"tiled / in-memory time {sec / msec:.2f}, memory {peak / mpeak:.2f}; values: "

@@ -1,4 +1,4 @@
-"""The complete example of docs/lidar.md (the README's "score a LiDAR map") runs as written,
+"""The complete example of docs/lidar.md (the README's LiDAR section in detail) runs as written,
 in a temporary folder, and its in-memory and tiled criteria agree."""
 import os
 import re

@@ -8,7 +8,8 @@ input files it names are first written:
   maps in metres, e.g. ``my_map_m`` and ``reference_m``: a noisy wall and its true line; the
   map files its string literals name (``"my_map.csv"``, ``"laser.ply"``) are such maps, written
   in the format of their extension;
-- ``tofmap compare A B`` gets two such maps, written in the format of each file's extension;
+- ``tofmap compare A B`` gets two such maps, written in the format of each file's extension
+  (3-D, the wall at z = 0.5 m, when the line names a LiDAR cloud: PCD, LAS/LAZ, E57);
 - ``tofmap map READINGS`` gets sonar readings of a wall: a readings CSV, or a sonar log
   (YAML manifest and its CSV tables) for ``.yaml``;
 - ``tofmap bag2log BAG`` and ``tofmap bag2laser BAG`` get a short synthetic Pioneer bag
@@ -42,6 +43,8 @@ from tests.helpers import DEADLINE
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 FENCE = re.compile(r"^```([\w+-]*)[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
+#: Extensions of LiDAR clouds: a command line that names one gets 3-D maps.
+LIDAR_SUFFIXES = (".pcd", ".las", ".laz", ".e57")
 #: Options whose value names a file the command writes.
 OUTPUT_OPTIONS = {"--out", "--plot"}
 
@@ -122,7 +125,10 @@ def prepare(words: list[str], folder: Path) -> list[Path]:
 
             write_pioneer_bag(path, duration=20.0)
         elif sub == "compare":
-            io.write_map(path, wall_map(seed=k, noise=0.01 * (1 - k)))
+            points = wall_map(seed=k, noise=0.01 * (1 - k))
+            if any(p.suffix.lower() in LIDAR_SUFFIXES for p in inputs):  # LiDAR clouds: 3-D
+                points = np.column_stack([points, np.full(len(points), 0.5)])
+            io.write_map(path, points)
         elif sub == "map":
             write_readings(path)
         else:

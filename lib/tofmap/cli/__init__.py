@@ -117,6 +117,7 @@ def main(argv=None) -> int:
     import warnings
 
     from ..io import limits
+    from ..progress import silenced
 
     parser = build_parser(argv)
     try:
@@ -126,7 +127,7 @@ def main(argv=None) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            with limits(**limits_of(args)):
+            with limits(**limits_of(args)), silenced(getattr(args, "quiet", False)):
                 status = args.run(args)
         except (ValueError, OSError, MemoryError) as exc:  # FileNotFoundError is an OSError
             print(f"tofmap: error: {_one_line(exc)}", file=sys.stderr)

@@ -4,8 +4,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..validation import brief
-from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_repeat_options,
-                     input_files, naming, note)
+from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_quiet_option,
+                     add_repeat_options, input_files, naming, note)
 
 HELP = """\
 Convert a ROS 1 or ROS 2 bag's sonar and pose topics into the documented sonar log, for
@@ -51,6 +51,7 @@ def add_parser(sub) -> None:
     add_repeat_options(b, "drop them even when the driver does not seem to republish",
                        "keep values the driver republishes unchanged")
     add_limit_options(b, bags=True)
+    add_quiet_option(b)
     b.set_defaults(run=run)
 
 

@@ -87,6 +87,13 @@ def add_limit_options(parser, bags: bool = False) -> None:
                             f"{d.chunk_bytes // 1024**2})")
 
 
+def add_quiet_option(parser) -> None:
+    """--quiet: no progress bars (`tofmap.progress`; there are none when stderr is not a
+    terminal, and never on stdout)."""
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bars (there are none when stderr is not a terminal)")
+
+
 def add_repeat_options(parser, drop_help: str, keep_help: str) -> None:
     """--drop-repeats / --keep-repeats: whether a transducer's repeated unchanged values
     (a driver republishing its last reading) are dropped."""

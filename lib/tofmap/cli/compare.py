@@ -8,8 +8,10 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from ..facts import CRITERIA, METHODS
+from ..progress import progress
 from ..validation import positive
-from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, input_files, naming, note
+from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_quiet_option, input_files,
+                     naming, note)
 from .lidar import add_options as add_lidar_options
 from .lidar import lidar_record, run_tiled, table_lines, voxel_size
 
@@ -73,7 +75,8 @@ def add_parser(sub) -> None:
     c.add_argument("--dims", type=int, choices=(2, 3),
                    help="2: drop z of 3-D maps (floor-plane projection); 3: require 3-D maps")
     add_limit_options(c)
-    add_lidar_options(c)                     # --voxel, --engine, --scheduler, --quiet
+    add_lidar_options(c)                     # --voxel, --engine, --scheduler
+    add_quiet_option(c)
     c.set_defaults(run=run)
 
 
@@ -161,27 +164,32 @@ def compare_maps(path_a, path_b, pixel=None, align=False, taus=(), read_as=None,
         raise UsageError("--trim: applies with --align")
     readings = max_range = None
     counts = {}
-    if method:
-        params = method_params(method, args.param)
-        readings, max_range = load_readings(path_a, args, no_echo="mark", counts=counts)
-        A = map_readings(readings, method, params, path_a)
-        if dims == 3:
-            raise UsageError("--dims 3: a sonar map is 2-D")
-    else:
-        A = io.read_map(path_a, fa, dims)
-    B = io.read_map(path_b, fb, dims)
-    names = (shown(path_a), shown(path_b))
-    A, B = as_point_pair(A, B, names=names)
-    views = (None, None)
-    if crop:
-        if A.shape[1] != 2:
-            raise UsageError("--crop: works on 2-D maps (use --dims 2)")
-        views = _views(args, readings, max_range, Path(path_b))
-    read_a, read_b = int(len(A)), int(len(B))
-    voxel = voxel_size(getattr(args, "voxel", None))
-    ev = evaluate(A, B, p_view=views[0], q_view=views[1],
-                  align=align and ({} if trim is None else {"trim": trim}),
-                  voxel=voxel, pixel_size=pixel, names=names, guard=_guard(path_a, path_b))
+    # three steps: the map (read, or made from readings), the reference, the scoring
+    with progress(3, "compare", "step") as bar:
+        if method:
+            params = method_params(method, args.param)
+            readings, max_range = load_readings(path_a, args, no_echo="mark", counts=counts)
+            A = map_readings(readings, method, params, path_a)
+            if dims == 3:
+                raise UsageError("--dims 3: a sonar map is 2-D")
+        else:
+            A = io.read_map(path_a, fa, dims)
+        bar.update()
+        B = io.read_map(path_b, fb, dims)
+        bar.update()
+        names = (shown(path_a), shown(path_b))
+        A, B = as_point_pair(A, B, names=names)
+        views = (None, None)
+        if crop:
+            if A.shape[1] != 2:
+                raise UsageError("--crop: works on 2-D maps (use --dims 2)")
+            views = _views(args, readings, max_range, Path(path_b))
+        read_a, read_b = int(len(A)), int(len(B))
+        voxel = voxel_size(getattr(args, "voxel", None))
+        ev = evaluate(A, B, p_view=views[0], q_view=views[1],
+                      align=align and ({} if trim is None else {"trim": trim}),
+                      voxel=voxel, pixel_size=pixel, names=names, guard=_guard(path_a, path_b))
+        bar.update()
     if ev.alignment is not None:
         for text in ev.alignment.warnings:
             note(text)

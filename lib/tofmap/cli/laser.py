@@ -4,7 +4,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..validation import brief
-from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, input_files, naming, note
+from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_quiet_option, input_files,
+                     naming, note)
 
 HELP = """\
 Turn a bag's sensor_msgs/LaserScan messages, the robot's poses and the laser's mounting
@@ -44,6 +45,7 @@ def add_parser(sub) -> None:
                    "against the odometry, s (default: estimated, applied when clearly better)")
     b.add_argument("--base-frame", metavar="FRAME", help="the robot's frame in /tf")
     add_limit_options(b, bags=True)
+    add_quiet_option(b)
     b.set_defaults(run=run)
 
 

@@ -1,5 +1,5 @@
 """What ``tofmap compare`` needs for LiDAR-scale maps: the options ``--voxel``, ``--engine``,
-``--scheduler``, ``--quiet``, the choice between the in-memory and the tiled path by size
+``--scheduler``, the choice between the in-memory and the tiled path by size
 (`choose_engine`), the voxel step, and the tiled run giving the command's record.
 
 `tofmap.cli.compare` calls these: `add_options` in its parser, `voxel_size` for the voxel
@@ -18,7 +18,7 @@ MEMORY_SHARE = 0.5
 
 
 def add_options(parser) -> None:
-    """--voxel, --engine, --scheduler, --quiet on `tofmap compare`."""
+    """--voxel, --engine, --scheduler on `tofmap compare`."""
     g = parser.add_argument_group("LiDAR-scale maps")
     g.add_argument("--voxel", metavar="SIZE",
                    help="first keep one point per occupied voxel of SIZE (file units): the centroid"
@@ -29,8 +29,6 @@ def add_options(parser) -> None:
     g.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the tiled comparison on this Dask scheduler (tcp://host:8786) instead"
                         " of a local cluster (the Dask config's scheduler-address too)")
-    g.add_argument("--quiet", action="store_true", help="no progress bars (there are none when "
-                   "stderr is not a terminal)")
 
 
 def estimate_points(path, format=None) -> int:
@@ -102,7 +100,6 @@ def run_tiled(args):
     (`choose_engine`, unless ``--engine`` or ``--scheduler`` decide)."""
     from .common import UsageError, note
     from ..io.files import LIMITS, shown
-    from ..progress import silenced
 
     engine = getattr(args, "engine", "auto")
     if getattr(args, "scheduler", None) and engine == "memory":
@@ -127,17 +124,18 @@ def run_tiled(args):
     from ..tiled.engine import compare_tiled
 
     args._engine = "tiled"
-    with silenced(args.quiet):
-        res = compare_tiled(args.map_a, args.map_b, pixel=args.pixel,
-                            voxel=None if args.voxel is None else _size(args.voxel), taus=args.tau,
-                            dims=args.dims, scheduler=args.scheduler, quiet=args.quiet)
-    rec = {"map_a": str(args.map_a), "map_b": str(args.map_b), "method": None,
+    res = compare_tiled(args.map_a, args.map_b, pixel=args.pixel,
+                        voxel=None if args.voxel is None else _size(args.voxel), taus=args.tau,
+                        dims=args.dims, scheduler=args.scheduler, quiet=args.quiet)
+    # the in-memory record's keys (nothing is cropped here: every point read is kept)
+    rec = {"map_a": str(args.map_a), "map_b": str(args.map_b), "method": None, "readings": None,
+           "read_a": res.points_a, "read_b": res.points_b,
            "points_a": res.points_a, "points_b": res.points_b,
            "units": "pixels" if args.pixel else "file units",
            "pixel_size": None if args.pixel is None else float(args.pixel), "cropped": False,
-           "crop": None, "aligned": False, "alignment": None, **lidar_record(args),
-           "tiles": res.tiles, "past_halo": res.unresolved}
+           "crop": None, "aligned": False, "alignment": None, **lidar_record(args)}
     rec.update(res.as_dict())
+    rec.update(tiles=res.tiles, past_halo=res.unresolved)  # last: a CSV row of either path lines up
     rec["f_score"] = [{"tau": float(t), **res.f_score(float(t))._asdict()} for t in args.tau]
     if res.unresolved:
         note(f"{shown(args.map_a)} and {shown(args.map_b)}: {res.unresolved} point(s) had their "

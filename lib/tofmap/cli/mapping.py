@@ -7,7 +7,8 @@ from pathlib import Path
 
 from .. import facts, mapping
 from ..facts import METHODS
-from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, add_repeat_options, input_files, note
+from .common import (EXIT_OK, FORMATTER, UsageError, add_limit_options, add_quiet_option,
+                     add_repeat_options, input_files, note)
 
 HELP = """\
 Run one of the paper's three mapping methods (Section 3) on sonar readings and write the
@@ -32,6 +33,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", metavar="MAP", help="write the map here (.csv .tsv .txt .npy .ply "
                    ".yaml); default: CSV on standard output")
     add_limit_options(p)
+    add_quiet_option(p)
     p.set_defaults(run=run)
 
 

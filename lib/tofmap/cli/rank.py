@@ -8,7 +8,7 @@ from pathlib import Path
 from ..facts import METHODS
 from ..validation import positive
 from .common import EXIT_OK, FORMATTER, UsageError, add_limit_options, add_repeat_options, naming
-from .common import whole_number
+from .common import add_quiet_option, whole_number
 
 HELP = """\
 Score several maps against one reference and rank them, with the spread of each score: for
@@ -59,6 +59,7 @@ def add_parser(sub) -> None:
     r.add_argument("--level", metavar="L", default=str(LEVEL), help=f"the intervals' level (default {LEVEL})")
     r.add_argument("--format", default="table", choices=("table", "json"), help="output format")
     add_limit_options(r)
+    add_quiet_option(r)
     r.set_defaults(run=run)
 
 

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..progress import track
 from ..validation import FormatError, as_points
 from .files import OutputPlan, check_limit, shown
 from .laserbeams import scan_points
@@ -201,7 +202,7 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
     """
     from . import bagmsgs as msgs
     from .laserdelay import estimate_delay
-    from .rosbag import bag_topics, choose, open_bag
+    from .rosbag import bag_topics, choose, message_count, open_bag
     from .sonarlog import interpolate_poses
 
     scans, poses, tf, child, frame, beams = [], [], msgs.TfTree(), None, None, 0
@@ -217,7 +218,8 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
         pose = choose(topics, ("pose",), odom_topic, "pose", "--odom", path)[0]
         wanted = {laser.topic, pose.topic} | {t.topic for t in topics if t.kind == "tf"}
         conns = [c for c in reader.connections if c.topic in wanted]
-        for conn, timestamp, raw in reader.messages(connections=conns):
+        for conn, timestamp, raw in track(reader.messages(connections=conns), message_count(conns),
+                                          f"reading {Path(path).name}", "msg"):
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == pose.topic:
                 poses.append((msgs.stamp(msg, timestamp), *msgs.pose_of(msg)))

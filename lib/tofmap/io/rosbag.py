@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..progress import track
 from ..validation import FormatError, InputError, InputWarning, NotAFileError, clip
 from . import bagmsgs as msgs
 from .baglimits import bag_files, bounded_decompression, check_chunks
@@ -231,6 +232,19 @@ def _repeat_share(ranges: pd.DataFrame) -> float:
     return float(same.sum() / max(len(r) - firsts, 1))
 
 
+def message_count(conns):
+    """The messages of a bag's connections, for a progress bar (None where a bag does not say).
+
+    >>> from types import SimpleNamespace as Connection
+    >>> message_count([Connection(msgcount=3), Connection(msgcount=4)]), message_count([Connection()])
+    (7, None)
+    """
+    try:
+        return sum(int(c.msgcount) for c in conns)
+    except (AttributeError, TypeError, ValueError):
+        return None
+
+
 def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, sonar_topic=None,
                    robot=None, base_frame=None, keep_repeats=None):
     """A sonar log from a ROS 1 (.bag) or ROS 2 bag, and a report of what was decided.
@@ -296,7 +310,8 @@ def read_sonar_bag(path, range_topics=None, odom_topic=None, mountings=None, *, 
         conns = [c for c in reader.connections if c.topic in wanted]
         poses, rows, clouds, tf = [], [], [], msgs.TfTree()
         frames, max_ranges, fovs, child, widths = {}, [], [], None, set()
-        for conn, timestamp, raw in reader.messages(connections=conns):
+        for conn, timestamp, raw in track(reader.messages(connections=conns), message_count(conns),
+                                          f"reading {Path(path).name}", "msg"):
             msg = reader.deserialize(raw, conn.msgtype)
             if conn.topic == pose.topic:
                 poses.append((msgs.stamp(msg, timestamp), *msgs.pose_of(msg)))
@@ -431,5 +446,5 @@ def read_rosbag(path, range_topics=None, odom_topic: str | None = None, mounting
     return read_sonar_bag(path, range_topics, odom_topic, mountings, **options)[0]
 
 
-__all__ = ["BagTopic", "REPEAT_SHARE", "open_bag", "bag_topics", "choose", "read_sonar_bag",
-           "read_rosbag"]
+__all__ = ["BagTopic", "REPEAT_SHARE", "open_bag", "bag_topics", "choose", "message_count",
+           "read_sonar_bag", "read_rosbag"]

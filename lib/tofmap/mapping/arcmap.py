@@ -20,6 +20,7 @@ import numpy as np
 
 from ..facts import PIXEL_SIZE
 from ..grid import pixel_index
+from ..progress import track
 from ..readings import Readings
 from ..validation import positive
 from .. import zorder
@@ -310,7 +311,7 @@ def _in_blocks(r: Readings, theta0: float, h: float, with_support: bool, per_arc
     ny = int(corner[1, 1] - lo[1] + 2)
     blocks = _blocks(r, per_arc)
     keys, counts = [], []
-    for arcs in blocks:
+    for arcs in track(blocks, desc="arc map", unit="block"):
         arc_id, ix, iy = _arc_pixels(r[arcs], theta0, h)
         pkey, _ = _once_per_arc((ix - lo[0]) * ny + (iy - lo[1]), arc_id)
         del arc_id, ix, iy
@@ -324,7 +325,7 @@ def _in_blocks(r: Readings, theta0: float, h: float, with_support: bool, per_arc
     if not with_support:
         return uam, None
     support = np.zeros(len(r), dtype=np.int64)
-    for arcs in blocks:
+    for arcs in track(blocks, desc="arc map: supports", unit="block"):
         arc_id, ix, iy = _arc_pixels(r[arcs], theta0, h)
         start = np.flatnonzero(np.r_[True, arc_id[1:] != arc_id[:-1]])
         support[arcs] = np.maximum.reduceat(uam._votes_of(ix, iy), start)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..progress import track
 from ..readings import Readings
 from .intersections import arc_bounding_boxes, check_pairs, crossing_angles
 from .pairs import pair_grid
@@ -93,7 +94,8 @@ class Crossings:
 
     def blocks(self):
         """(arc, alpha) of the crossings, block by block: each crossing once per arc."""
-        for pairs in self.grid.blocks(BLOCK):
+        for pairs in track(self.grid.blocks(BLOCK), -(-self.grid.n_raw // BLOCK), "ATM crossings",
+                           "block"):
             yield self.of(pairs)
 
     def estimate(self) -> float:

@@ -31,6 +31,7 @@ import numpy as np
 
 from ..facts import PIXEL_SIZE
 from ..grid import pixel_index
+from ..progress import track
 from ..readings import Readings
 from ..validation import positive
 from .arcmap import BLOCK_SAMPLES, MAX_ARC_SAMPLES, ArcMap, arc_map
@@ -222,7 +223,7 @@ def directional(readings: Readings, theta0: float | None = None, delta: float = 
     _refuse_windows(counts, positive(max_samples, "max_samples"), delta, h / 2)
     need = _needed(len(r), RELATIVE if relative else tau_f, share, support)
     points = []
-    for block in _reading_blocks(counts):  # readings in input order, windows in blocks
+    for block in track(_reading_blocks(counts), desc="DM windows", unit="block"):  # input order
         part = r if block == slice(0, len(r)) else r[block]
         reading, x, y, v, dist = _scored_windows(part, uam, th, delta, h)
         best = _best_in_groups(reading, v, dist) if variant == "max" else _nms(reading, v, dist)

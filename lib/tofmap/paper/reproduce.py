@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..cli.common import EXIT_OK, FORMATTER, UsageError
+from ..cli.common import EXIT_OK, FORMATTER, UsageError, add_quiet_option
 from . import ensemble
 from .experiments import EXPERIMENTS, generate, write
 from .paths import data_dir
@@ -59,6 +59,7 @@ def add_parser(sub) -> None:
     r.add_argument("--fresh", action="store_true",
                    help="run every seed of the ensemble again instead of reusing the rows already in "
                         "--out whose model key matches")
+    add_quiet_option(r)
     r.set_defaults(run=run)
 
 

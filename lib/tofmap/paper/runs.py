@@ -24,6 +24,7 @@ import pandas as pd
 from .. import facts
 from ..facts import TABLE_CRITERIA
 from ..mapping import METHODS
+from ..progress import track
 from ..validation import EmptyMapError
 from .experiments import EXPERIMENTS, GENERATOR_VERSION, RANGE_SCALE_SD, generate
 from .results import run_experiment
@@ -173,9 +174,9 @@ def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=())
     todo.sort(key=lambda j: -j[1])              # the longest runs (the room) first
     if workers > 1 and len(todo) > 1:
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            made = list(pool.map(run_rows, todo))
+            made = list(track(pool.map(run_rows, todo), len(todo), "simulated runs", "run"))
     else:
-        made = [run_rows(j) for j in todo]
+        made = [run_rows(j) for j in track(todo, desc="simulated runs", unit="run")]
     df = pd.concat([pd.DataFrame([r for part in made for r in part], columns=cols), *keep],
                    ignore_index=True)
     df = df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})

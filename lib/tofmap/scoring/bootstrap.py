@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..neighbours import query, tree
+from ..progress import track
 from ..validation import as_point_pair
 
 #: Resamples drawn by default, and the interval's default level.
@@ -125,7 +126,7 @@ def bootstrap(P, Q, b: int = B, seed: int = 0, level: float = LEVEL, k: int = K)
            "e_median": 0.5 * (float(np.median(dP[:, 0])) + float(np.median(dQ[:, 0])))}
     rng = np.random.default_rng(seed)
     values = {"e_mean": [], "e_median": []}
-    for _ in range(int(b)):
+    for _ in track(range(int(b)), desc="bootstrap", unit="resample"):
         cP = np.bincount(rng.integers(0, n, n), minlength=n)
         cQ = np.bincount(rng.integers(0, m, m), minlength=m)
         rp, rq = np.flatnonzero(cP), np.flatnonzero(cQ)

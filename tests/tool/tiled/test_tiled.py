@@ -1,18 +1,12 @@
 """The tiled Dask comparison equals the in-memory one: every criterion, 2-D and 3-D, tiles,
 halos and schedulers varied, with points whose neighbour lies several tiles away; voxels,
 pixels, the tiled store; and the progress bars (on a terminal only, never in JSON)."""
-import fcntl
 import json
-import os
-import pty
-import struct
-import termios
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from tests.helpers import run_on_terminal
 from tofmap import grid, io, metrics
 from tofmap.tiled import Runner, compare_tiled, passes, write_store
 from tofmap.voxel import voxel_downsample
@@ -99,38 +93,40 @@ def test_store_is_scored_like_the_map(tmp_path):
         write_store(Q, tmp_path / "mine", scheduler="synchronous")
 
 
-def _run_on_terminal(args):
-    """Run `tofmap ARGS` with stderr on a pseudo-terminal and stdout on a pipe."""
-    master, slave = pty.openpty()
-    # a terminal of 24 x 100 (a new pty has 0 rows, where tqdm shows nothing)
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))
-    proc = subprocess.Popen([sys.executable, "-m", "tofmap", *args], stdout=subprocess.PIPE,
-                            stderr=slave, env={**os.environ, "COLUMNS": "100"})
-    os.close(slave)
-    seen = b""
-    while True:
-        try:
-            chunk = os.read(master, 4096)
-        except OSError:
-            break
-        if not chunk:
-            break
-        seen += chunk
-    out = proc.stdout.read()
-    proc.wait()
-    os.close(master)
-    return proc.returncode, out.decode(), seen.decode(errors="replace")
-
-
 def test_progress_on_a_terminal_never_in_json(tmp_path):
     P, Q = _maps(1_000, 3, 8)
     io.write_pcd(tmp_path / "p.pcd", P)
     io.write_npy(tmp_path / "q.npy", Q)
     base = ["compare", str(tmp_path / "p.pcd"), str(tmp_path / "q.npy"), "--engine", "tiled",
             "--scheduler", "synchronous", "--format", "json"]
-    code, out, err = _run_on_terminal(base)
+    code, out, err = run_on_terminal(*base)
     assert code == 0 and "tiles" in err and "task" in err  # the bars, on the terminal
     rec = json.loads(out)  # stdout is the JSON alone
     assert rec["engine"] == "tiled" and rec["h_pq"] == metrics.compare(P, Q).h_pq
-    code, out, err = _run_on_terminal(base + ["--quiet"])
+    code, out, err = run_on_terminal(*base, "--quiet")
     assert code == 0 and "task" not in err and json.loads(out)["n_p"] == len(P)
+
+
+@pytest.mark.parametrize("fmt", ["table", "csv", "json"])
+def test_the_tiled_command_writes_every_format_with_the_in_memory_fields(tmp_path, fmt, capsys):
+    """`compare --engine tiled` prints what `--engine memory` prints (the same criteria, the
+    same record's fields, the tiles besides), in every output format."""
+    from tofmap import cli
+
+    P, Q = _maps(600, 3, 9)
+    io.write_pcd(tmp_path / "p.pcd", P)
+    io.write_npy(tmp_path / "q.npy", Q)
+    base = ["compare", str(tmp_path / "p.pcd"), str(tmp_path / "q.npy"), "--format", fmt]
+    assert cli.main(base + ["--engine", "memory"]) == 0
+    memory = capsys.readouterr().out
+    assert cli.main(base + ["--engine", "tiled", "--scheduler", "synchronous"]) == 0
+    tiled = capsys.readouterr().out
+    if fmt == "json":
+        m, t = json.loads(memory), json.loads(tiled)
+        assert set(m) | {"tiles", "past_halo"} == set(t)
+        assert t["read_a"] == t["points_a"] == len(P) and t["h_qp"] == m["h_qp"]
+    elif fmt == "table":
+        assert f"A: {tmp_path / 'p.pcd'}  ({len(P)} points read" in tiled
+        assert tiled.splitlines()[:2] == memory.splitlines()[:2] and "tile by tile" in tiled
+    else:
+        assert tiled.splitlines()[0] == memory.splitlines()[0] + ",tiles,past_halo"
