@@ -1,6 +1,8 @@
 """LiDAR-scale maps: the tiled Dask comparison (`tofmap.tiled`) against the in-memory one.
 
-    python benchmarks/lidar.py --points 200000000 --in-memory 20000000 --dir /work/bench-lidar
+    python benchmarks/lidar.py --points 2e8 --in-memory 1e8 --dir /work/bench-lidar
+
+(the in-memory run at 1e8 points a map holds about 10.3 GB; the default, 2e7, about 2 GB)
 
 1. writes two 3-D maps of N points each as ``.npy`` files on disk, 1e7 points at a time (never
    whole in memory): Q, a reference, uniform in a 200 m x 200 m x 20 m block; P, a map of it,
