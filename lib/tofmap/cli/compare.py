@@ -220,7 +220,7 @@ def _unit(rec) -> str:
 def _compared(rec, n) -> str:
     if rec["pixel_size"]:
         return f"{n} distinct pixels of {rec['pixel_size']:g} compared"
-    return f"{n} points compared" + (" (voxel centroids)" if rec.get("voxel") else "")
+    return f"{n} points compared" + (" (voxel centroids)" if rec.get("voxel_size") else "")
 
 
 def alignment_lines(rec) -> list[str]:

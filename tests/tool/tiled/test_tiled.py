@@ -130,3 +130,32 @@ def test_the_tiled_command_writes_every_format_with_the_in_memory_fields(tmp_pat
         assert tiled.splitlines()[:2] == memory.splitlines()[:2] and "tile by tile" in tiled
     else:
         assert tiled.splitlines()[0] == memory.splitlines()[0] + ",tiles,past_halo"
+
+
+@pytest.mark.parametrize("engine", ["memory", "tiled"])
+@pytest.mark.parametrize("fmt", ["table", "csv", "json"])
+def test_the_voxel_size_is_stated_in_every_output(tmp_path, fmt, engine, capsys):
+    """`compare --voxel SIZE` says so in every format, on both paths, and counts the voxel
+    centroids it compared, not the points it read."""
+    from tofmap import cli
+
+    P, Q = _maps(2_000, 3, 10)
+    io.write_pcd(tmp_path / "p.pcd", P)
+    io.write_npy(tmp_path / "q.npy", Q)
+    n_p, n_q = len(voxel_downsample(P, 8.0)), len(voxel_downsample(Q, 8.0))
+    assert n_p < len(P) and n_q < len(Q)  # the voxels merge points: the counts tell them apart
+    argv = ["compare", str(tmp_path / "p.pcd"), str(tmp_path / "q.npy"), "--voxel", "8",
+            "--format", fmt, "--engine", engine] + (["--scheduler", "synchronous"]
+                                                    if engine == "tiled" else [])
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    if fmt == "json":
+        rec = json.loads(out)
+        assert (rec["voxel_size"], rec["n_p"], rec["n_q"], rec["read_a"]) == (8.0, n_p, n_q, len(P))
+    elif fmt == "csv":
+        head, row = out.splitlines()[:2]
+        rec = dict(zip(head.split(","), row.split(",")))
+        assert (rec["voxel_size"], rec["n_p"], rec["n_q"]) == ("8.0", str(n_p), str(n_q))
+    else:
+        assert f"({len(P)} points read; {n_p} points compared (voxel centroids))" in out
+        assert "one point per occupied voxel of 8 (file units), its centroid" in out
