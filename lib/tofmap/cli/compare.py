@@ -243,13 +243,18 @@ def alignment_lines(rec) -> list[str]:
                  f"{al['trimmed_error_before']:.4g} to {al['trimmed_error_after']:.4g}; against no motion:")
     better, worse, same = [], [], []
     for c in CRITERIA:
-        before, after = al["criteria_before"][c.key], rec[c.key]
-        text = f"{c.label_for('A', 'B')} {before:.4g} -> {after:.4g} {unit}"
-        (better if after < before else worse if after > before else same).append(text)
+        label, before, after = c.label_for("A", "B"), al["criteria_before"][c.key], rec[c.key]
+        text = f"{label} {before:.4g} -> {after:.4g} {unit}"
+        if after < before:
+            better.append(text)
+        elif after > before:
+            worse.append(text)
+        else:  # the label whole: "minimin D" and "modified Hausdorff" hold spaces
+            same.append(label)
     lines.append(f"  improved: {'; '.join(better) or 'none'}")
     lines.append(f"  worsened: {'; '.join(worse) or 'none'}")
     if same:
-        lines.append(f"  unchanged: {'; '.join(t.split(' ')[0] for t in same)}")
+        lines.append(f"  unchanged: {'; '.join(same)}")
     return lines
 
 

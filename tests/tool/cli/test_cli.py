@@ -249,6 +249,23 @@ def test_align_reports_rotation_translation_fitness_and_trim_in_every_format(tmp
     assert "trimmed ICP (trim 0.4): rotation" in table and "fitness" in table
 
 
+def test_align_lines_sort_the_criteria_into_improved_worsened_and_unchanged_by_full_label():
+    from tofmap.cli.compare import alignment_lines
+    from tofmap.facts import CRITERIA
+
+    after = {c.key: 1.0 for c in CRITERIA}
+    before = dict(after, e_mean=2.0, hausdorff=0.5)  # E_mean improved, H worsened, the rest equal
+    rec = {"pixel_size": None, **after,
+           "alignment": {"translation": [0.1, 0.0], "trim": 0.4, "rotation_deg": 1.0, "fitness": 0.9,
+                         "accepted": True, "trimmed_error_before": 0.2, "trimmed_error_after": 0.1,
+                         "criteria_before": before}}
+    lines = alignment_lines(rec)
+    assert lines[2] == "  improved: E_mean 2 -> 1 file units"
+    assert lines[3] == "  worsened: H 0.5 -> 1 file units"
+    same = lines[4].removeprefix("  unchanged: ").split("; ")
+    assert "minimin D" in same and "modified Hausdorff" in same and len(same) == len(CRITERIA) - 2
+
+
 def test_align_is_the_library_s_alignment_with_the_same_default_trim(tmp_path, capsys):
     from tofmap.scoring.align import TRIM
 
