@@ -17,8 +17,6 @@ ignores the cache and runs every seed again.
 """
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -28,7 +26,7 @@ import pandas as pd
 from .experiments import EXPERIMENTS, PAPER_EXPERIMENTS
 from .paths import data_dir
 from .results import run_experiment
-from .runs import ROW_COLUMNS, Model, _rows
+from .runs import ROW_COLUMNS, Model, _rows, map_jobs, typed
 
 #: Seeds per experiment.
 N_SEEDS = 100
@@ -137,21 +135,13 @@ def run_all(experiments=PAPER_EXPERIMENTS, n_seeds: int = N_SEEDS, workers: int 
                 jobs.append((k, s, want_abl))
     # the longest runs first, so that the workers finish together
     jobs.sort(key=lambda j: (-j[0], -j[2]))
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            parts = list(pool.map(run_seed, jobs))
-    else:
-        parts = [run_seed(j) for j in jobs]
+    parts = map_jobs(run_seed, jobs, workers)
     df = pd.concat([pd.DataFrame([r for part, _ in parts for r in part], columns=ENSEMBLE_COLUMNS),
                     *keep_rows], ignore_index=True)
     abl = pd.concat([pd.DataFrame([r for _, part in parts for r in part], columns=ABLATION_COLUMNS),
                      *keep_abl], ignore_index=True)
-    # infer_objects: with every row cached, the frame of new rows is empty (object columns),
-    # and the concatenation would write its floats as "1.0" instead of "1.000000"
-    df = df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
-    abl = abl.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
-    return (df.sort_values(["experiment", "seed", "method"], ignore_index=True),
-            abl.sort_values(["variant", "experiment", "seed", "method"], ignore_index=True))
+    return (typed(df).sort_values(["experiment", "seed", "method"], ignore_index=True),
+            typed(abl).sort_values(["variant", "experiment", "seed", "method"], ignore_index=True))
 
 
 def ensemble(experiments=PAPER_EXPERIMENTS, n_seeds: int = N_SEEDS, workers: int = 2) -> pd.DataFrame:

@@ -172,15 +172,26 @@ def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=())
                 hit = cache[sel][cols]
         (keep.append(hit) if hit is not None else todo.append(job))
     todo.sort(key=lambda j: -j[1])              # the longest runs (the room) first
-    if workers > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-            made = list(track(pool.map(run_rows, todo), len(todo), "simulated runs", "run"))
-    else:
-        made = [run_rows(j) for j in track(todo, desc="simulated runs", unit="run")]
+    made = map_jobs(run_rows, todo, workers)
     df = pd.concat([pd.DataFrame([r for part in made for r in part], columns=cols), *keep],
                    ignore_index=True)
-    df = df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
-    return df.sort_values([*tags, "experiment", "seed", "method"], ignore_index=True)
+    return typed(df).sort_values([*tags, "experiment", "seed", "method"], ignore_index=True)
 
 
-__all__ = ["ROW_COLUMNS", "Model", "run_rows", "run_jobs"]
+def map_jobs(fn, jobs, workers: int = 2) -> list:
+    """[fn(job) for job in jobs], on `workers` spawned processes when there are several jobs,
+    with a progress bar of the simulated runs (`tofmap.progress`: on a terminal only)."""
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            return list(track(pool.map(fn, jobs), len(jobs), "simulated runs", "run"))
+    return [fn(j) for j in track(jobs, desc="simulated runs", unit="run")]
+
+
+def typed(df: pd.DataFrame) -> pd.DataFrame:
+    """Rows with integer seed, experiment and method columns. infer_objects: with every row
+    cached, the frame of new rows is empty (object columns), and the concatenation would write
+    its floats as "1.0" instead of "1.000000"."""
+    return df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
+
+
+__all__ = ["ROW_COLUMNS", "Model", "run_rows", "run_jobs", "map_jobs", "typed"]

@@ -82,3 +82,12 @@ def test_the_seed_ensemble_counts_its_runs_on_a_terminal_only(monkeypatch):
     with silenced():  # what --quiet does
         assert runs.run_jobs([job], workers=1).equals(rows)
     assert quiet.getvalue() == ""
+
+
+def test_reproduce_s_ensemble_counts_its_runs_on_a_terminal(monkeypatch):
+    from tofmap.paper import ensemble
+
+    screen = _Terminal()
+    monkeypatch.setattr(sys, "stderr", screen)
+    rows, _ = ensemble.run_all(experiments=(1,), n_seeds=1, workers=1, ablation_seeds=0)
+    assert len(rows) == 3 and "simulated runs" in screen.getvalue()
