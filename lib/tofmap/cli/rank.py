@@ -133,12 +133,15 @@ def rank_maps(args) -> dict:
         names = (shown(source), shown(args.reference))
         A, B = as_point_pair(P, Q, names=names)
         rec = {"map": label, "source": str(source), "points": int(len(A))}
-        for unit, size, t in (("metric", None, tau), ("pixels", pixel, tau / pixel)):
-            with naming(source, args.reference):
-                ev = evaluate(A, B, p_view=views[0], q_view=views[1], pixel_size=size, names=names,
-                              guard=_guard(source, args.reference))
-            rec["kept"], rec["reference_kept"] = int(len(ev.map_points)), int(len(ev.reference_points))
-            rec[unit] = _scores(ev, t, args.bootstrap, args.seed, level)
+        with naming(source, args.reference):
+            ev = evaluate(A, B, p_view=views[0], q_view=views[1], names=names,
+                          guard=_guard(source, args.reference))
+            # the pixels from the points the crop kept: the crop is done once
+            px = evaluate(ev.map_points, ev.reference_points, pixel_size=pixel, names=names,
+                          guard=_guard(source, args.reference))
+        rec["kept"], rec["reference_kept"] = int(len(ev.map_points)), int(len(ev.reference_points))
+        rec["metric"] = _scores(ev, tau, args.bootstrap, args.seed, level)
+        rec["pixels"] = _scores(px, tau / pixel, args.bootstrap, args.seed, level)
         records.append(rec)
     rankings = {f"{unit}:{key}": ranking(records, unit, key)
                 for unit in ("metric", "pixels") for key in ("e_mean", "e_median")}
@@ -158,13 +161,15 @@ def ranking(records, unit: str, key: str) -> list:
     >>> ranking(recs, "px", "e_mean")
     [{'map': 'pm', 'value': 2.0, 'overlaps_next': False}, {'map': 'dm', 'value': 4.5, 'overlaps_next': True}, {'map': 'atm', 'value': 5.0, 'overlaps_next': None}]
     """
+    from ..scoring.bootstrap import Interval
+
     order = sorted(records, key=lambda r: r[unit][key])
     out = []
     for a, b in zip(order, order[1:] + [None]):
         overlap = None
         if b is not None:
-            (lo_a, hi_a), (lo_b, hi_b) = a[unit][f"{key}_interval"], b[unit][f"{key}_interval"]
-            overlap = bool(lo_a <= hi_b and lo_b <= hi_a)
+            ia, ib = (Interval(r[unit][key], *r[unit][f"{key}_interval"]) for r in (a, b))
+            overlap = bool(ia.overlaps(ib))
         out.append({"map": a["map"], "value": a[unit][key], "overlaps_next": overlap})
     return out
 
