@@ -214,11 +214,7 @@ def corner_table(seeds=CORNER_SEEDS, materials: dict | None = None,
 def calibrated_rate(table: pd.DataFrame, target: float = CLEAN_TARGET) -> float:
     """The trigger rate (1/s) at which a clean corner run has probability `target`; 0 when
     the model's corner runs are not clean that often even with no triggers."""
-    from scipy.optimize import brentq
-
-    if clean_corner_probability(0.0, table) <= target:
-        return 0.0
-    return float(brentq(lambda lam: clean_corner_probability(lam, table) - target, 0.0, 1e4))
+    return rate_for(table, target, xtol=2e-12)  # brentq's own tolerance
 
 
 def rate_interval(table: pd.DataFrame, target: float = CLEAN_TARGET, level: float = 0.9,
@@ -259,15 +255,16 @@ def rate_bound(level: float = BOUND_LEVEL, table: pd.DataFrame | None = None) ->
     return rate_for(table, ratio * clean_corner_probability(0.0, table))
 
 
-def rate_for(table: pd.DataFrame, probability: float) -> float:
+def rate_for(table: pd.DataFrame, probability: float, xtol: float = 1e-9) -> float:
     """The trigger rate (1/s) at which a clean corner run has this probability: what a rate
-    must not exceed for the paper's one clean run to stay likelier than `probability`."""
+    must not exceed for the paper's one clean run to stay likelier than `probability` (0 when
+    it has no more even with no triggers); found to `xtol`."""
     from scipy.optimize import brentq
 
     if clean_corner_probability(0.0, table) <= probability:
         return 0.0
     return float(brentq(lambda lam: clean_corner_probability(lam, table) - probability, 0.0, 1e4,
-                        xtol=1e-9))
+                        xtol=xtol))
 
 
 # -- a check: how far off normal the surfaces answer -------------------------------------

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import pandas as pd
 
-from .results import HOLDS
 
 ROBUST, FRAGILE, NOT_REPRODUCED, UNDECIDED = ("reproduces robustly", "fragile",
                                               "does not reproduce", "undecided at this sample size")
@@ -79,17 +78,16 @@ def verdict_table(nominal: pd.DataFrame, model: pd.DataFrame, eff: pd.DataFrame,
     """One row per conclusion: its share of seeds at the documented model and over the model
     ensemble (each "share [90 % interval]"), the verdict and the deciding parameters.
     `variants`: the sourced variants' conclusion shares, indexed (variant, conclusion)."""
+    from .tables import shares_text  # the shares' one text form: "share [low-high]"
+
+    at, over = shares_text(nominal), shares_text(model)
     rows = {}
     for c in nominal.index:
         v = None
         if variants is not None and len(variants):
             v = variants.xs(c, level="conclusion") if c in variants.index.get_level_values(1) else None
         name, deciding = verdict(nominal.loc[c], model.loc[c], eff[eff.conclusion == c], v)
-        rows[c] = {"at the model": f"{nominal.loc[c, HOLDS]:.2f} [{nominal.loc[c, 'holds low']:.2f}-"
-                                   f"{nominal.loc[c, 'holds high']:.2f}]",
-                   "over the model ensemble": f"{model.loc[c, HOLDS]:.2f} [{model.loc[c, 'holds low']:.2f}-"
-                                              f"{model.loc[c, 'holds high']:.2f}]",
-                   "verdict": name, "deciding parameters": "; ".join(deciding[:3]) or "none"}
+        rows[c] = {"at the model": at[c], "over the model ensemble": over[c], "verdict": name, "deciding parameters": "; ".join(deciding[:3]) or "none"}
     return pd.DataFrame(rows).T.rename_axis("conclusion")
 
 
