@@ -67,4 +67,31 @@ def scan_points(scans: pd.DataFrame, ranges: list, mount=(0.0, 0.0, 0.0)):
     return pts, np.column_stack([lx, ly, heading])
 
 
-__all__ = ["scan_points"]
+def posed_scans(poses: pd.DataFrame, t, scans: pd.DataFrame, ranges: list, interpolation: str,
+                source: str):
+    """The scans stamped `t` that fall within the pose times, each with the robot's pose at
+    its stamp: (the scans' fields with x, y, theta, their ranges, the mask of those kept), the
+    frame and ranges `scan_points` takes. `source` names the poses in error messages.
+
+    Examples
+    --------
+    Poses from t = 0 to 1 s, turning at 1 rad/s; a scan at 0.5 s is kept, one at 2 s is not:
+
+    >>> poses = pd.DataFrame({"t": [0.0, 1.0], "x": 0.0, "y": 0.0, "theta": [0.0, 1.0]})
+    >>> scans = pd.DataFrame({"angle_min": [0.0, 0.0], "angle_increment": 0.01, "range_min": 0.02,
+    ...                       "range_max": 5.0})
+    >>> frame, kept, inside = posed_scans(poses, [0.5, 2.0], scans, [np.ones(1), np.ones(2)],
+    ...                                   "linear", "poses")
+    >>> frame["theta"].tolist(), len(kept), inside.tolist()
+    ([0.5], 1, [True, False])
+    """
+    from .sonartables import interpolate_poses
+
+    at = interpolate_poses(poses, np.asarray(t, dtype=float), interpolation, source)
+    inside = ~np.isnan(at[:, 0])
+    frame = scans[inside].reset_index(drop=True).assign(x=at[inside, 0], y=at[inside, 1],
+                                                        theta=at[inside, 2])
+    return frame, [r for r, ok in zip(ranges, inside) if ok], inside
+
+
+__all__ = ["scan_points", "posed_scans"]

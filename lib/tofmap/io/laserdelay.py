@@ -116,20 +116,11 @@ def laser_map(poses: pd.DataFrame, t, scans: pd.DataFrame, ranges: list, mount, 
     >>> [round(float(np.degrees(np.arctan2(p[0, 1], p[0, 0]))), 2) for p in (late, right)]
     [34.38, 28.65]
     """
-    from .laserbeams import scan_points
-    from .sonartables import interpolate_poses
+    from .laserbeams import posed_scans, scan_points
 
-    t = np.asarray(t, dtype=float)
-    at = interpolate_poses(poses, t - offset, interpolation, "poses")
-    inside = ~np.isnan(at[:, 0])
-    frame = scans[inside].reset_index(drop=True).assign(x=at[inside, 0], y=at[inside, 1],
-                                                        theta=at[inside, 2])
-    kept = [r for r, ok in zip(ranges, inside) if ok]
+    frame, kept, _ = posed_scans(poses, np.asarray(t, dtype=float) - offset, scans, ranges,
+                                 interpolation, "poses")
     return scan_points(frame, kept, mount)[0]
-
-
-def _cells(points) -> float:
-    return 0.5 * (occupied_cells(points) + occupied_cells(points, phase=0.5))
 
 
 def estimate_delay(poses: pd.DataFrame, t, scans: pd.DataFrame, ranges: list, mount,
@@ -176,33 +167,42 @@ def estimate_delay(poses: pd.DataFrame, t, scans: pd.DataFrame, ranges: list, mo
     scans = scans[usable].reset_index(drop=True)
     ranges = [r for r, ok in zip(ranges, usable) if ok]
     t = t[usable]
-    def build(d):
-        return laser_map(poses, t, scans, ranges, mount, d, interpolation)
+    built = {}
+
+    def pair(d):
+        """(cells at phase 0, at phase 0.5) of the map at offset d: each offset built once."""
+        if d not in built:
+            m = laser_map(poses, t, scans, ranges, mount, d, interpolation)
+            built[d] = (occupied_cells(m), occupied_cells(m, phase=0.5))
+        return built[d]
+
+    def cells(d):
+        a, b = pair(d)
+        return 0.5 * (a + b)
 
     counts = {}
 
     def least(offsets):
         for d in np.round(offsets, 9):
             if d not in counts:
-                counts[d] = _cells(build(d))
+                counts[d] = cells(d)
         return min(np.round(offsets, 9), key=lambda d: (counts[d], abs(d)))
 
     # every fourth offset of the grid first, then the grid around the least count
     coarse = least(np.arange(-span, span + step / 2, COARSE * step))
     k = least(np.arange(coarse - COARSE * step, coarse + COARSE * step + step / 2, step))
-    zero = build(0.0)
-    cells_zero = _cells(zero)
-    noise = abs(occupied_cells(zero) - occupied_cells(zero, phase=0.5))
+    c0, c5 = pair(0.0)  # built already when the grid holds 0
+    cells_zero, noise = 0.5 * (c0 + c5), abs(c0 - c5)
     if abs(k) > span - step / 2:
         return DelayEstimate(float(k), 0.0, cells_zero, float(counts[k]), float(noise),
                              False, f"the sharpest map lies at the edge of the search (+-{span:g} s)")
     # the parabola through the least count and its two neighbours
     y0, y1, y2 = (counts[np.round(k + j * step, 9)] if np.round(k + j * step, 9) in counts
-                  else _cells(build(k + j * step)) for j in (-1, 0, 1))
+                  else cells(k + j * step) for j in (-1, 0, 1))
     curve = y0 - 2 * y1 + y2
     shift = 0.5 * (y0 - y2) / curve if curve > 0 else 0.0
     delay = float(k + np.clip(shift, -0.5, 0.5) * step)
-    best = _cells(build(delay))
+    best = cells(delay)
     gain = cells_zero - best
     if gain > NOISE_FACTOR * max(noise, 1.0):
         return DelayEstimate(delay, delay, cells_zero, best, float(noise), True,

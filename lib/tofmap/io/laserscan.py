@@ -27,7 +27,7 @@ import pandas as pd
 from ..progress import track
 from ..validation import FormatError, as_points
 from .files import OutputPlan, check_limit, shown
-from .laserbeams import scan_points
+from .laserbeams import posed_scans, scan_points
 from .text import read_table, write_points
 
 #: Columns of the laser-view table: the laser's pose in the world frame at each scan (s, m,
@@ -203,7 +203,6 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
     from . import bagmsgs as msgs
     from .laserdelay import estimate_delay
     from .rosbag import bag_topics, choose, message_count, open_bag
-    from .sonarlog import interpolate_poses
 
     scans, poses, tf, child, frame, beams = [], [], msgs.TfTree(), None, None, 0
     with open_bag(path) as reader:
@@ -262,14 +261,11 @@ def read_laser_bag(path, scan_topic=None, odom_topic=None, mount=None, base_fram
     else:
         shift = report["delay"] = float(delay)
     t = stamps - shift
-    at = interpolate_poses(table, t, interpolation, f"{shown(path)}: poses")
-    inside = ~np.isnan(at[:, 0])
+    frame_, kept_ranges, inside = posed_scans(table, t, fields, ranges, interpolation,
+                                              f"{shown(path)}: poses")
     if not inside.any():
         raise FormatError(f"{shown(path)}: no laser scan falls within the pose times")
     report["scans"], report["dropped_scans"] = int(inside.sum()), int((~inside).sum())
-    kept = fields[inside].reset_index(drop=True)
-    frame_ = kept.assign(x=at[inside, 0], y=at[inside, 1], theta=at[inside, 2])
-    kept_ranges = [r for r, ok in zip(ranges, inside) if ok]
     points, laser_pose = scan_points(frame_, kept_ranges, mount)
     if not len(points):
         raise FormatError(f"{shown(path)}: every laser range is out of range (no surface seen)")
