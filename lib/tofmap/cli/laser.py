@@ -78,11 +78,12 @@ def run(args) -> int:
         if not (np.isfinite(delay) and abs(delay) <= 10.0):
             raise UsageError(f"--laser-delay: expected seconds (a number within +-10), got "
                              f"{brief(args.laser_delay)}")
-    preset = None
+    preset = preset_robot = None
     if args.robot:
         from ..io.robots import robot
 
-        preset = robot(args.robot).laser()
+        preset_robot = robot(args.robot)
+        preset = preset_robot.laser()
         if preset is None:
             raise UsageError(f"--robot: the preset {args.robot} documents no laser mounting; give "
                              "--laser-mount X,Y,ANGLE")
@@ -92,11 +93,9 @@ def run(args) -> int:
                                                         delay=delay)
     name = shown(args.bag)
     if report["preset"]:
-        from ..io.robots import robot
-
         x, y, a = preset[0]
         note(f"{name}: no laser mounting in /tf: the {args.robot} preset's is used, x {x:g} m, "
-             f"y {y:g} m, angle {a:g} rad ({robot(args.robot).laser_source})")
+             f"y {y:g} m, angle {a:g} rad ({preset_robot.laser_source})")
     est = report["delay"]
     if isinstance(est, float):
         note(f"{name}: laser stamps taken as {est * 1000:.1f} ms late against the odometry "
