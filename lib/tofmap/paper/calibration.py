@@ -128,12 +128,16 @@ def best_value(fit: pd.DataFrame) -> float:
     return float(fit["misfit"].idxmin())
 
 
-def _resampled(table: pd.DataFrame, rng: np.random.Generator) -> pd.DataFrame:
-    """`table` with its seeds drawn again with replacement (every row of a drawn seed kept)."""
+def _resampler(table: pd.DataFrame):
+    """A function of a generator: `table` with its seeds drawn again with replacement (every
+    row of a drawn seed kept); the rows are grouped by seed once, not at every draw."""
     seeds = table.seed.unique()
-    draw = rng.choice(seeds, len(seeds))
     groups = dict(tuple(table.groupby("seed")))
-    return pd.concat([groups[s] for s in draw], ignore_index=True)
+
+    def resampled(rng: np.random.Generator) -> pd.DataFrame:
+        return pd.concat([groups[s] for s in rng.choice(seeds, len(seeds))], ignore_index=True)
+
+    return resampled
 
 
 def coverage_interval(sweep: pd.DataFrame, level: float = 0.9, n: int = BOOTSTRAP,
@@ -142,8 +146,8 @@ def coverage_interval(sweep: pd.DataFrame, level: float = 0.9, n: int = BOOTSTRA
     value of least misfit taken each time; the (1 - level) / 2 and (1 + level) / 2 quantiles
     of those values (grid values: the interval's ends are values tried)."""
     paper = paper_tables() if paper is None else paper
-    rng = np.random.default_rng(seed)
-    best = [best_value(coverage_fit(_resampled(sweep, rng), paper)) for _ in range(int(n))]
+    rng, resampled = np.random.default_rng(seed), _resampler(sweep)
+    best = [best_value(coverage_fit(resampled(rng), paper)) for _ in range(int(n))]
     return tuple(float(v) for v in np.quantile(best, [(1 - level) / 2, (1 + level) / 2],
                                                method="inverted_cdf"))
 
@@ -220,8 +224,8 @@ def calibrated_rate(table: pd.DataFrame, target: float = CLEAN_TARGET) -> float:
 def rate_interval(table: pd.DataFrame, target: float = CLEAN_TARGET, level: float = 0.9,
                   n: int = BOOTSTRAP, seed: int = BOOTSTRAP_SEED) -> tuple:
     """A bootstrap interval of `calibrated_rate`: the corner runs resampled `n` times."""
-    rng = np.random.default_rng(seed)
-    rates = [calibrated_rate(_resampled(table, rng), target) for _ in range(int(n))]
+    rng, resampled = np.random.default_rng(seed), _resampler(table)
+    rates = [calibrated_rate(resampled(rng), target) for _ in range(int(n))]
     return tuple(float(v) for v in np.quantile(rates, [(1 - level) / 2, (1 + level) / 2]))
 
 
