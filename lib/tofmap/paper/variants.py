@@ -31,7 +31,7 @@ from .ensemble import seeds_of
 from .experiments import PAPER_EXPERIMENTS
 from .paths import data_dir
 from .runs import ROW_COLUMNS, Model, run_jobs
-from .sim import materials, sonar
+from .sim import sonar
 
 #: Seeds per experiment of each variant (the ensemble's first ones).
 N_VARIANT_SEEDS = 30
@@ -48,16 +48,12 @@ EARLIER_TRIGGER_RATE = 0.33
 EARLIER_ROUGHNESS = {"painted_wall": 0.2e-3, "smooth_wood": 0.05e-3, "cardboard": 0.3e-3}
 
 
-def _earlier_materials() -> dict:
-    return {n: replace(materials.MATERIALS[n], roughness=v) for n, v in EARLIER_ROUGHNESS.items()}
-
-
 def earlier_model() -> Model:
     """The model before this revision: simultaneous crosstalk (5 % of firings), noise triggers
     at 0.33 /s, the roughness fitted on 8 calibration seeds."""
-    return Model(sonar=replace(sonar.SonarParams(), crosstalk="simultaneous",
-                               trigger_rate=EARLIER_TRIGGER_RATE),
-                 materials=_earlier_materials())
+    return Model().with_values({"sonar.crosstalk": "simultaneous",
+                                "sonar.trigger_rate": EARLIER_TRIGGER_RATE,
+                                **{f"material.{n}.roughness": v for n, v in EARLIER_ROUGHNESS.items()}})
 
 
 def _steps() -> dict:
