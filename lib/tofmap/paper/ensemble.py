@@ -26,7 +26,7 @@ import pandas as pd
 from .experiments import EXPERIMENTS, PAPER_EXPERIMENTS
 from .paths import data_dir
 from .results import run_experiment
-from .runs import ROW_COLUMNS, Model, _rows, map_jobs, typed
+from .runs import ROW_COLUMNS, Model, _rows, cached_rows, map_jobs, read_rows, typed
 
 #: Seeds per experiment.
 N_SEEDS = 100
@@ -162,18 +162,13 @@ def load_ensemble(directory=None, name: str = ENSEMBLE_FILE) -> pd.DataFrame:
     path = (data_dir() if directory is None else Path(directory)) / name
     if not path.is_file():
         raise FileNotFoundError(f"{path} is missing: run `make reproduce` (or `tofmap reproduce`)")
-    return pd.read_csv(path, dtype={"model_key": str})
+    return read_rows(path)
 
 
 def read_cache(directory) -> tuple[pd.DataFrame | None, pd.DataFrame | None]:
     """The (ensemble, ablation) rows stored in `directory`, to reuse (None where absent or of
     an older layout without `model_key`)."""
-    out = []
-    for name in (ENSEMBLE_FILE, ABLATION_FILE):
-        path = Path(directory) / name
-        df = pd.read_csv(path, dtype={"model_key": str}) if path.is_file() else None
-        out.append(df if df is not None and "model_key" in df.columns else None)
-    return tuple(out)
+    return tuple(cached_rows(Path(directory) / name) for name in (ENSEMBLE_FILE, ABLATION_FILE))
 
 
 def committed(df: pd.DataFrame) -> pd.DataFrame:

@@ -31,7 +31,7 @@ from .experiments import GENERATOR_VERSION, PAPER_EXPERIMENTS
 from .intervals import BOOTSTRAP, BOOTSTRAP_SEED, LEVEL, wilson
 from .paths import data_dir
 from .results import HOLDS
-from .runs import ROW_COLUMNS, Model, run_jobs
+from .runs import ROW_COLUMNS, Model, cached_rows, read_rows, run_jobs
 
 #: Models drawn, and fresh seeds per experiment each model is run on.
 N_DRAWS, N_DRAW_SEEDS = 50, 2
@@ -208,7 +208,7 @@ def write(directory=None, workers: int = 2, fresh: bool = False) -> list[Path]:
     """Run the model ensemble and write its three files into `directory` (default data/)."""
     directory = data_dir() if directory is None else Path(directory)
     runs_path = directory / RUNS_FILE
-    cache = None if fresh or not runs_path.is_file() else pd.read_csv(runs_path, dtype={"model_key": str})
+    cache = cached_rows(runs_path, fresh)
     rows = run(workers=workers, cache=cache)
     rows[["draw", *ROW_COLUMNS]].to_csv(runs_path, index=False, float_format="%.6f", lineterminator="\n")
     d = draws()
@@ -224,7 +224,7 @@ def load(directory=None) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     directory = data_dir() if directory is None else Path(directory)
     if not (directory / RUNS_FILE).is_file():
         raise FileNotFoundError(f"{directory / RUNS_FILE} is missing: run `python -m tofmap.paper.robustness`")
-    return (pd.read_csv(directory / RUNS_FILE, dtype={"model_key": str}),
+    return (read_rows(directory / RUNS_FILE),
             pd.read_csv(directory / DRAWS_FILE), json.loads((directory / META_FILE).read_text()))
 
 

@@ -178,6 +178,21 @@ def run_jobs(jobs, workers: int = 2, cache: pd.DataFrame | None = None, tags=())
     return typed(df).sort_values([*tags, "experiment", "seed", "method"], ignore_index=True)
 
 
+def read_rows(path) -> pd.DataFrame:
+    """Stored run rows: the model key read as text (a hex digest; as a number it would lose
+    its leading zeros, and never match again)."""
+    return pd.read_csv(path, dtype={"model_key": str})
+
+
+def cached_rows(path, fresh: bool = False) -> pd.DataFrame | None:
+    """The rows stored at `path` to reuse, or None: when `fresh`, when there is no file, or
+    when its rows carry no model key (an older layout: nothing in it can be matched)."""
+    if fresh or not path.is_file():
+        return None
+    df = read_rows(path)
+    return df if "model_key" in df.columns else None
+
+
 def map_jobs(fn, jobs, workers: int = 2) -> list:
     """[fn(job) for job in jobs], on `workers` spawned processes when there are several jobs,
     with a progress bar of the simulated runs (`tofmap.progress`: on a terminal only)."""
@@ -194,4 +209,5 @@ def typed(df: pd.DataFrame) -> pd.DataFrame:
     return df.infer_objects().astype({"seed": np.int64, "experiment": np.int64, "method": np.int64})
 
 
-__all__ = ["ROW_COLUMNS", "Model", "run_rows", "run_jobs", "map_jobs", "typed"]
+__all__ = ["ROW_COLUMNS", "Model", "run_rows", "run_jobs", "map_jobs", "typed", "read_rows",
+           "cached_rows"]

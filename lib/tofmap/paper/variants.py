@@ -30,7 +30,7 @@ import pandas as pd
 from .ensemble import seeds_of
 from .experiments import PAPER_EXPERIMENTS
 from .paths import data_dir
-from .runs import ROW_COLUMNS, Model, run_jobs
+from .runs import ROW_COLUMNS, Model, cached_rows, read_rows, run_jobs
 from .sim import sonar
 
 #: Seeds per experiment of each variant (the ensemble's first ones).
@@ -118,7 +118,7 @@ def write_variants(directory=None, workers: int = 2, fresh: bool = False) -> Pat
     """Run every variant and write data/results_variants.csv (6 decimals, stable text)."""
     directory = data_dir() if directory is None else Path(directory)
     path = directory / VARIANTS_FILE
-    cache = None if fresh or not path.is_file() else pd.read_csv(path, dtype={"model_key": str})
+    cache = cached_rows(path, fresh)
     df = run_variants(workers=workers, cache=cache)
     df[VARIANT_COLUMNS].to_csv(path, index=False, float_format="%.6f", lineterminator="\n")
     return path
@@ -129,7 +129,7 @@ def load_variants(directory=None) -> pd.DataFrame:
     path = (data_dir() if directory is None else Path(directory)) / VARIANTS_FILE
     if not path.is_file():
         raise FileNotFoundError(f"{path} is missing: run `python -m tofmap.paper.variants`")
-    return pd.read_csv(path, dtype={"model_key": str})
+    return read_rows(path)
 
 
 __all__ = ["WHAT_IF_RATES", "listening_time", "N_VARIANT_SEEDS", "VARIANTS_FILE", "VARIANT_COLUMNS", "EARLIER_TRIGGER_RATE",
